@@ -25,7 +25,7 @@ PairConstants = namedtuple("PairConstants", [
     "h", "inv_h", "bfac", "eta2", "fourh2", "massf", "massb", "cbar", "visc_ff", "visc_fb",
     "dkc", "rho0", "rho0_over_b", "inv_gamma", "gx", "gy", "gz", "alpha", "inv_wdp",
     "cteb", "inv_rho0", "gamma", "smag", "blin", "two_thirds", "one", "tens_pos", "tens_neg",
-    "rh1", "rh2", "rh3", "vq_cap"])
+    "rh1", "rh2", "rh3", "vq_cap", "pad"])
 
 
 def pair_constants(case, kernel_consts, dtype) -> PairConstants:
@@ -50,8 +50,18 @@ def pair_constants(case, kernel_consts, dtype) -> PairConstants:
         inv_rho0=1.0 / c.rhop0, gamma=c.gamma, smag=(0.12 * c.dp) ** 2,
         blin=(2.0 / 3.0) * 0.0066 * c.dp ** 2, two_thirds=2.0 / 3.0, one=1.0, tens_pos=0.01, tens_neg=-0.2,
         rh1=c.rhop0 / c.gamma, rh2=c.rhop0 * (1 / c.gamma) * (1 / c.gamma - 1) / 2,
-        rh3=c.rhop0 * (1 / c.gamma) * (1 / c.gamma - 1) * (1 / c.gamma - 2) / 6, vq_cap=2e9)
+        rh3=c.rhop0 * (1 / c.gamma) * (1 / c.gamma - 1) * (1 / c.gamma - 2) / 6, vq_cap=2e9, pad=100.0 * h)
     return PairConstants(**{k: t(v) for k, v in vals.items()})
+
+
+def vector_width(dtype) -> int:
+    """Lanes of a 512-bit vector in ``dtype``: the block length of the fluid pair loop."""
+    return 64 // np.dtype(dtype).itemsize
+
+
+def buffer_len(candidates: int, vw: int) -> int:
+    """Length of a candidate buffer for up to ``candidates`` neighbours, padded to whole blocks."""
+    return (candidates + vw - 1) // vw * vw + vw
 
 
 @njit()
@@ -111,7 +121,7 @@ def max_candidates(cellstart, occ, ncx, ncy, ncz, R, DIM, other):
 
 
 @njit(parallel=True)
-def fluid_forces(KER, VISC, DDT, DIM,
+def fluid_forces(KER, VISC, DDT, DIM, VW,
                  fpos, fvel, frho, fpress, ftau, fcellstart, focc,
                  bpos, bvel, brho, bpress, bcellstart,
                  ncx, ncy, ncz, R, C, bufs, bufb, vq_scale,
@@ -131,6 +141,7 @@ def fluid_forces(KER, VISC, DDT, DIM,
     literally(VISC)
     literally(DDT)
     literally(DIM)
+    literally(VW)
     zero = C.one - C.one
     for oc in prange(focc.shape[0]):
         tid = get_thread_id()
@@ -145,11 +156,12 @@ def fluid_forces(KER, VISC, DDT, DIM,
                 base = ncx * (yy + ncy * zz)
                 for j in range(fcellstart[base + x0], fcellstart[base + x1 + 1]):
                     buf[0, nf] = fpos[j, 0]
-                    buf[1, nf] = fpos[j, 1]
                     buf[2, nf] = fpos[j, 2]
                     buf[3, nf] = fvel[j, 0]
-                    buf[4, nf] = fvel[j, 1]
                     buf[5, nf] = fvel[j, 2]
+                    if DIM != 2:
+                        buf[1, nf] = fpos[j, 1]
+                        buf[4, nf] = fvel[j, 1]
                     buf[6, nf] = frho[j]
                     buf[7, nf] = fpress[j]
                     buf[8, nf] = C.one / frho[j]
@@ -159,15 +171,37 @@ def fluid_forces(KER, VISC, DDT, DIM,
                     nf += np.uint64(1)
                 for j in range(bcellstart[base + x0], bcellstart[base + x1 + 1]):
                     bb[0, nb] = bpos[j, 0]
-                    bb[1, nb] = bpos[j, 1]
                     bb[2, nb] = bpos[j, 2]
                     bb[3, nb] = bvel[j, 0]
-                    bb[4, nb] = bvel[j, 1]
                     bb[5, nb] = bvel[j, 2]
+                    if DIM != 2:
+                        bb[1, nb] = bpos[j, 1]
+                        bb[4, nb] = bvel[j, 1]
                     bb[6, nb] = brho[j]
                     bb[7, nb] = bpress[j]
                     bb[8, nb] = C.one / brho[j]
                     nb += np.uint64(1)
+        # pad both buffers to whole vectors with still particles 100 h away: they add exact
+        # zeros, and the inner loops run in blocks of VW without a scalar remainder
+        i0 = fcellstart[c]
+        px = fpos[i0, 0] + C.pad
+        vw = np.uint64(VW)
+        nfp = (nf + vw - np.uint64(1)) // vw * vw
+        nbp = (nb + vw - np.uint64(1)) // vw * vw
+        for k in range(nf, nfp):
+            for m in range(buf.shape[0]):
+                buf[m, k] = zero
+            buf[0, k] = px
+            buf[2, k] = fpos[i0, 2]
+            buf[6, k] = C.rho0
+            buf[8, k] = C.inv_rho0
+        for k in range(nb, nbp):
+            for m in range(bb.shape[0]):
+                bb[m, k] = zero
+            bb[0, k] = px
+            bb[2, k] = fpos[i0, 2]
+            bb[6, k] = C.rho0
+            bb[8, k] = C.inv_rho0
         for i in range(fcellstart[c], fcellstart[c + 1]):
             xi = fpos[i, 0]
             yi = fpos[i, 1]
@@ -207,9 +241,9 @@ def fluid_forces(KER, VISC, DDT, DIM,
             gyz = zero
             gzz = zero
             # -- fluid neighbours
-            for k in range(nf):
+            for k in range(nfp):
                 dx = xi - buf[0, k]
-                dy = yi - buf[1, k]
+                dy = zero if DIM == 2 else yi - buf[1, k]   # (2-D: the plane is x-z)
                 dz = zi - buf[2, k]
                 rr2 = dx * dx + dy * dy + dz * dz
                 fac = _fac(KER, rr2, C.inv_h, C.bfac)
@@ -217,7 +251,7 @@ def fluid_forces(KER, VISC, DDT, DIM,
                 pj = buf[7, k]
                 inv_rhoj = buf[8, k]
                 dvx = vxi - buf[3, k]
-                dvy = vyi - buf[4, k]
+                dvy = zero if DIM == 2 else vyi - buf[4, k]
                 dvz = vzi - buf[5, k]
                 dot = dx * dvx + dy * dvy + dz * dvz
                 rgw = fac * rr2                       # r_ab . grad_a W_ab
@@ -280,9 +314,9 @@ def fluid_forces(KER, VISC, DDT, DIM,
                                              rgw, C.massf * inv_rhoj, C.dkc, C.rho0_over_b, C.rh1, C.rh2, C.rh3)
             # -- boundary neighbours (DBC: they push with their pressure and friction)
             nbound = np.int32(0)
-            for k in range(nb):
+            for k in range(nbp):
                 dx = xi - bb[0, k]
-                dy = yi - bb[1, k]
+                dy = zero if DIM == 2 else yi - bb[1, k]   # (2-D: the plane is x-z)
                 dz = zi - bb[2, k]
                 rr2 = dx * dx + dy * dy + dz * dz
                 fac = _fac(KER, rr2, C.inv_h, C.bfac)
@@ -290,7 +324,7 @@ def fluid_forces(KER, VISC, DDT, DIM,
                 pj = bb[7, k]
                 inv_rhoj = bb[8, k]
                 dvx = vxi - bb[3, k]
-                dvy = vyi - bb[4, k]
+                dvy = zero if DIM == 2 else vyi - bb[4, k]
                 dvz = vzi - bb[5, k]
                 dot = dx * dvx + dy * dvy + dz * dvz
                 rgw = fac * rr2

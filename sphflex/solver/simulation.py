@@ -188,7 +188,8 @@ class Simulation:
         self.time = 0.0
         self.nstep = 0
         self.timers = {"sort": 0.0, "forces": 0.0, "update": 0.0}
-        self._fluid_forces = LiteralCall(ia.fluid_forces, 4)
+        self._fluid_forces = LiteralCall(ia.fluid_forces, 5)
+        self.vw = ia.vector_width(dt)
         self._bufs = np.zeros((0, 0, 0), dtype=dt)
         self._bufb = np.zeros((0, 0, 0), dtype=dt)
         self.vq_scale = dt.type(1e6 * c.h / c.cs0)
@@ -287,11 +288,11 @@ class Simulation:
         mb = ncell * self.bmost
         nthr = numba.config.NUMBA_NUM_THREADS
         nfields = 15 if sc.visc == 2 else 9
-        if self._bufs.shape[0] < nthr or self._bufs.shape[1] != nfields or self._bufs.shape[2] < mf + 16:
-            self._bufs = np.zeros((nthr, nfields, int(mf * 1.25) + 32), dtype=f.dtype)
-        if self._bufb.shape[0] < nthr or self._bufb.shape[2] < mb + 16:
-            self._bufb = np.zeros((nthr, 9, int(mb * 1.25) + 32), dtype=f.dtype)
-        self._fluid_forces(sc.kernel, sc.visc, sc.ddt, sc.dim,
+        if self._bufs.shape[0] < nthr or self._bufs.shape[1] != nfields or self._bufs.shape[2] < mf + self.vw:
+            self._bufs = np.zeros((nthr, nfields, ia.buffer_len(int(mf * 1.25), self.vw)), dtype=f.dtype)
+        if self._bufb.shape[0] < nthr or self._bufb.shape[2] < mb + self.vw:
+            self._bufb = np.zeros((nthr, 9, ia.buffer_len(int(mb * 1.25), self.vw)), dtype=f.dtype)
+        self._fluid_forces(sc.kernel, sc.visc, sc.ddt, sc.dim, self.vw,
                            f.pos, f.vel, f.rho, f.press, tau, fcs, focc,
                            b.pos, b.vel, b.rho, b.press, self.bcellstart,
                            ncx, ncy, ncz, R, C, self._bufs, self._bufb, self.vq_scale,

@@ -162,15 +162,16 @@ def test_fluid_forces_match_all_pairs(KER, VISC, DDT, dim, precision):
     nthr = numba.config.NUMBA_NUM_THREADS
     mf = ia.max_candidates(fcs, focc, ncx, ncy, ncz, 1, dim, fcs)
     mb = ia.max_candidates(fcs, focc, ncx, ncy, ncz, 1, dim, bcs)
-    bufs = np.zeros((nthr, 15, mf + 4), dtype=dt)
-    bufb = np.zeros((nthr, 9, mb + 4), dtype=dt)
+    vw = ia.vector_width(dt)
+    bufs = np.zeros((nthr, 15, ia.buffer_len(mf, vw)), dtype=dt)
+    bufb = np.zeros((nthr, 9, ia.buffer_len(mb, vw)), dtype=dt)
     ace = np.zeros((nf, 3), dtype=dt)
     drho = np.zeros(nf, dtype=dt)
     vdt = np.zeros(nf, dtype=dt)
     grad = np.zeros((nf, 6), dtype=dt)
     tau = F(ftau, of)
     scale = dt.type(1e9 * h / 30.0)
-    LiteralCall(ia.fluid_forces, 4)(KER, VISC, DDT, dim, args_f[0], args_f[1], args_f[2], press, tau, fcs, focc,
+    LiteralCall(ia.fluid_forces, 5)(KER, VISC, DDT, dim, vw, args_f[0], args_f[1], args_f[2], press, tau, fcs, focc,
                                     F(bp, ob), F(bv, ob), F(br, ob), bpress, bcs, ncx, ncy, ncz, 1, C,
                                     bufs, bufb, scale, ace, drho, vdt, grad)
     Cd = ia.pair_constants(case, kc, np.dtype(np.float64))
@@ -229,9 +230,10 @@ def _bound_run(KER, VISC, dim, fsi, seed=3):
         mb = ia.max_candidates(fcs, focc, ncx, ncy, ncz, 1, dim, bcs)
         ace = np.zeros((nf, 3))
         grad = np.zeros((nf, 6))
-        LiteralCall(ia.fluid_forces, 4)(KER, VISC, 0, dim, fp, fv, fr, fpress, ftau if VISC == 2 else np.zeros((0, 6)),
+        vw = ia.vector_width(np.float64)
+        LiteralCall(ia.fluid_forces, 5)(KER, VISC, 0, dim, vw, fp, fv, fr, fpress, ftau if VISC == 2 else np.zeros((0, 6)),
                                         fcs, focc, bp, bv, br, bpress, bcs, ncx, ncy, ncz, 1, C,
-                                        np.zeros((nthr, 15, mf + 4)), np.zeros((nthr, 9, mb + 4)), 1e6,
+                                        np.zeros((nthr, 15, ia.buffer_len(mf, vw))), np.zeros((nthr, 9, ia.buffer_len(mb, vw))), 1e6,
                                         ace, np.zeros(nf), np.zeros(nf), grad)
         out.ace = ace
     return out

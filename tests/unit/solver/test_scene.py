@@ -58,7 +58,7 @@ PROBE = textwrap.dedent("""
     f, b, g = sim.fluid, sim.bound, sim.grid
     for visc in (0, 1):
         for ddt in (0, 2):
-            args = (2, visc, ddt, 2, f.pos, f.vel, f.rho, f.press, sim._nosps, sim.fcellstart,
+            args = (2, visc, ddt, 2, sim.vw, f.pos, f.vel, f.rho, f.press, sim._nosps, sim.fcellstart,
                     ia.occupied(sim.fcellstart), b.pos, b.vel, b.rho, b.press, sim.bcellstart,
                     int(g.n[0]), int(g.n[1]), int(g.n[2]), 1, sim.C, sim._bufs, sim._bufb, sim.vq_scale,
                     f.ace, f.drho, f.viscdt, sim._nosps)
