@@ -25,7 +25,7 @@ PairConstants = namedtuple("PairConstants", [
     "h", "inv_h", "bfac", "eta2", "fourh2", "massf", "massb", "cbar", "visc_ff", "visc_fb",
     "dkc", "rho0", "rho0_over_b", "inv_gamma", "gx", "gy", "gz", "alpha", "inv_wdp",
     "cteb", "inv_rho0", "gamma", "smag", "blin", "two_thirds", "one", "tens_pos", "tens_neg",
-    "rh1", "rh2", "rh3", "vq_cap", "pad"])
+    "rh1", "rh2", "rh3", "vq_cap", "pad", "half_inv_h", "mbf_f", "mbf_b", "kav_ff", "kav_fb", "ddk"])
 
 
 def pair_constants(case, kernel_consts, dtype) -> PairConstants:
@@ -50,7 +50,12 @@ def pair_constants(case, kernel_consts, dtype) -> PairConstants:
         inv_rho0=1.0 / c.rhop0, gamma=c.gamma, smag=(0.12 * c.dp) ** 2,
         blin=(2.0 / 3.0) * 0.0066 * c.dp ** 2, two_thirds=2.0 / 3.0, one=1.0, tens_pos=0.01, tens_neg=-0.2,
         rh1=c.rhop0 / c.gamma, rh2=c.rhop0 * (1 / c.gamma) * (1 / c.gamma - 1) / 2,
-        rh3=c.rhop0 * (1 / c.gamma) * (1 / c.gamma - 1) * (1 / c.gamma - 2) / 6, vq_cap=2e9, pad=100.0 * h)
+        rh3=c.rhop0 * (1 / c.gamma) * (1 / c.gamma - 1) * (1 / c.gamma - 2) / 6, vq_cap=2e9, pad=100.0 * h,
+        # the fluid pair loop applies these once per particle (kernel factor bfac times the mass;
+        # artificial viscosity -2 alpha c0 h per unit mass; density diffusion 2 delta h c0 m bfac)
+        half_inv_h=0.5 / h, mbf_f=c.massfluid * kernel_consts["bfac"], mbf_b=c.massbound * kernel_consts["bfac"],
+        kav_ff=-2.0 * h * vff, kav_fb=-2.0 * h * vfb,
+        ddk=2.0 * p["DensityDTvalue"] * h * c.cs0 * c.massfluid * kernel_consts["bfac"])
     return PairConstants(**{k: t(v) for k, v in vals.items()})
 
 
@@ -62,6 +67,14 @@ def vector_width(dtype) -> int:
 def buffer_len(candidates: int, vw: int) -> int:
     """Length of a candidate buffer for up to ``candidates`` neighbours, padded to whole blocks."""
     return (candidates + vw - 1) // vw * vw + vw
+
+
+@njit()
+def _shape(KER, rr2, C):
+    """Kernel gradient factor over ``bfac`` (see :func:`_fac`)."""
+    if KER == 2:
+        return phys.wendland_shape(rr2, C.half_inv_h)
+    return phys.cubic_shape(rr2, C.inv_h)
 
 
 @njit()
@@ -228,6 +241,8 @@ def fluid_forces(KER, VISC, DDT, DIM, VW,
                 tyy = ftau[i, 3]
                 tyz = ftau[i, 4]
                 tzz = ftau[i, 5]
+            # sums of kernel-shape-weighted pair terms: every term is linear in F = bfac * shape
+            # and in the neighbour mass, so bfac * m is applied once per particle (below)
             ax = zero
             ay = zero
             az = zero
@@ -246,7 +261,7 @@ def fluid_forces(KER, VISC, DDT, DIM, VW,
                 dy = zero if DIM == 2 else yi - buf[1, k]   # (2-D: the plane is x-z)
                 dz = zi - buf[2, k]
                 rr2 = dx * dx + dy * dy + dz * dz
-                fac = _fac(KER, rr2, C.inv_h, C.bfac)
+                sh = _shape(KER, rr2, C)
                 rhoj = buf[6, k]
                 pj = buf[7, k]
                 inv_rhoj = buf[8, k]
@@ -254,72 +269,91 @@ def fluid_forces(KER, VISC, DDT, DIM, VW,
                 dvy = zero if DIM == 2 else vyi - buf[4, k]
                 dvz = vzi - buf[5, k]
                 dot = dx * dvx + dy * dvy + dz * dvz
-                rgw = fac * rr2                       # r_ab . grad_a W_ab
                 prs = (pi_ + pj) * inv_rhoi * inv_rhoj
                 if KER == 1:
                     w = phys.cubic_w(rr2, C.inv_h, C.alpha) * C.inv_wdp
                     w = w * w
                     tensj = pj * inv_rhoj * inv_rhoj * (C.tens_pos if pj > zero else C.tens_neg)
                     prs += w * w * (tensi + tensj)
-                ar += C.massf * fac * dot             # m_b v_ab . grad_a W_ab
+                ar += sh * dot                        # v_ab . grad_a W_ab / bfac
                 re = rr2 + C.eta2
                 if VISC > 0:   # one division for both reciprocals: 1/a = b/(ab), 1/b = a/(ab)
                     rsum = rhoi + rhoj
                     inv_both = C.one / (re * rsum)
                     inv_re = rsum * inv_both
-                    inv_rsum = re * inv_both
                 else:
                     inv_re = C.one / re
-                    inv_rsum = zero
+                    inv_both = zero
                 inside = rr2 <= C.fourh2
                 qv = min(max(dot, zero) * inv_re * vq_scale, C.vq_cap)
                 vq = max(vq, np.int32(qv if inside else zero))   # (select: a bool factor would promote to float64)
-                # forces along r_ab: pressure (and artificial viscosity) times grad W
-                cr = prs * C.massf
+                # force per unit (bfac m_b shape): pressure (and artificial viscosity) along -r_ab
                 if VISC == 1:
-                    cr += phys.visc_artificial(dot, inv_re, C.h, C.visc_ff, inv_rsum, C.massf)
-                cr = -cr * fac
-                ax += cr * dx
-                ay += cr * dy
-                az += cr * dz
+                    prs += phys.visc_artificial_unit(dot, inv_both, C.kav_ff)
+                fx = -prs * dx
+                fy = -prs * dy
+                fz = -prs * dz
                 if VISC >= 2:   # laminar: along v_ab
-                    kv = phys.visc_laminar(inv_re, C.visc_ff, inv_rsum, C.massf, rgw)
-                    ax += kv * dvx
-                    ay += kv * dvy
-                    az += kv * dvz
+                    kv = C.visc_ff * rr2 * inv_both
+                    fx += kv * dvx
+                    fy += kv * dvy
+                    fz += kv * dvz
                 if VISC == 2:
-                    frx = fac * dx
-                    fry = fac * dy
-                    frz = fac * dz
                     sxx = txx + buf[9, k]
                     sxy = txy + buf[10, k]
                     sxz = txz + buf[11, k]
                     syy = tyy + buf[12, k]
                     syz = tyz + buf[13, k]
                     szz = tzz + buf[14, k]
-                    ax += C.massf * (sxx * frx + sxy * fry + sxz * frz)
-                    ay += C.massf * (sxy * frx + syy * fry + syz * frz)
-                    az += C.massf * (sxz * frx + syz * fry + szz * frz)
-                    volj = -C.massf * inv_rhoj
-                    gxx += dvx * volj * frx
-                    gxy += dvx * volj * fry + dvy * volj * frx
-                    gxz += dvx * volj * frz + dvz * volj * frx
-                    gyy += dvy * volj * fry
-                    gyz += dvy * volj * frz + dvz * volj * fry
-                    gzz += dvz * volj * frz
+                    fx += sxx * dx + sxy * dy + sxz * dz
+                    fy += sxy * dx + syy * dy + syz * dz
+                    fz += sxz * dx + syz * dy + szz * dz
+                    sv = sh * inv_rhoj
+                    gxx += dvx * sv * dx
+                    gxy += (dvx * dy + dvy * dx) * sv
+                    gxz += (dvx * dz + dvz * dx) * sv
+                    gyy += dvy * sv * dy
+                    gyz += (dvy * dz + dvz * dy) * sv
+                    gzz += dvz * sv * dz
+                ax += sh * fx
+                ay += sh * fy
+                az += sh * fz
                 if DDT == 1:
-                    dd += phys.ddt_molteni(rhoi, rhoj, inv_re, rgw, C.massf * inv_rhoj, C.dkc)
+                    dd += (rhoi - rhoj) * sh * rr2 * inv_re * inv_rhoj
                 elif DDT >= 2:
-                    dd += phys.ddt_fourtakas(rhoi, rhoj, C.gx * dx + C.gy * dy + C.gz * dz, inv_re,
-                                             rgw, C.massf * inv_rhoj, C.dkc, C.rho0_over_b, C.rh1, C.rh2, C.rh3)
+                    psi = phys.ddt_fourtakas_psi(rhoi, rhoj, C.gx * dx + C.gy * dy + C.gz * dz, C.rho0_over_b,
+                                                 C.rh1, C.rh2, C.rh3)
+                    dd += psi * sh * rr2 * inv_re * inv_rhoj
+            ax *= C.mbf_f
+            ay *= C.mbf_f
+            az *= C.mbf_f
+            ar *= C.mbf_f
+            dd *= C.ddk
+            if VISC == 2:
+                gxx *= -C.mbf_f
+                gxy *= -C.mbf_f
+                gxz *= -C.mbf_f
+                gyy *= -C.mbf_f
+                gyz *= -C.mbf_f
+                gzz *= -C.mbf_f
             # -- boundary neighbours (DBC: they push with their pressure and friction)
             nbound = np.int32(0)
+            bx = zero
+            by = zero
+            bz = zero
+            br = zero
+            hxx = zero
+            hxy = zero
+            hxz = zero
+            hyy = zero
+            hyz = zero
+            hzz = zero
             for k in range(nbp):
                 dx = xi - bb[0, k]
                 dy = zero if DIM == 2 else yi - bb[1, k]   # (2-D: the plane is x-z)
                 dz = zi - bb[2, k]
                 rr2 = dx * dx + dy * dy + dz * dz
-                fac = _fac(KER, rr2, C.inv_h, C.bfac)
+                sh = _shape(KER, rr2, C)
                 rhoj = bb[6, k]
                 pj = bb[7, k]
                 inv_rhoj = bb[8, k]
@@ -327,67 +361,63 @@ def fluid_forces(KER, VISC, DDT, DIM, VW,
                 dvy = zero if DIM == 2 else vyi - bb[4, k]
                 dvz = vzi - bb[5, k]
                 dot = dx * dvx + dy * dvy + dz * dvz
-                rgw = fac * rr2
                 prs = (pi_ + pj) * inv_rhoi * inv_rhoj
                 if KER == 1:
                     w = phys.cubic_w(rr2, C.inv_h, C.alpha) * C.inv_wdp
                     w = w * w
                     tensj = pj * inv_rhoj * inv_rhoj * (C.tens_pos if pj > zero else C.tens_neg)
                     prs += w * w * (tensi + tensj)
-                ar += C.massb * fac * dot
+                br += sh * dot
                 re = rr2 + C.eta2
                 if VISC > 0:
                     rsum = rhoi + rhoj
                     inv_both = C.one / (re * rsum)
                     inv_re = rsum * inv_both
-                    inv_rsum = re * inv_both
                 else:
                     inv_re = C.one / re
-                    inv_rsum = zero
+                    inv_both = zero
                 inside = rr2 <= C.fourh2
                 qv = min(max(dot, zero) * inv_re * vq_scale, C.vq_cap)
                 vq = max(vq, np.int32(qv if inside else zero))   # (select: a bool factor would promote to float64)
                 nbound += np.int32(inside)
-                cr = prs * C.massb
                 if VISC == 1:
-                    cr += phys.visc_artificial(dot, inv_re, C.h, C.visc_fb, inv_rsum, C.massb)
-                cr = -cr * fac
-                ax += cr * dx
-                ay += cr * dy
-                az += cr * dz
+                    prs += phys.visc_artificial_unit(dot, inv_both, C.kav_fb)
+                fx = -prs * dx
+                fy = -prs * dy
+                fz = -prs * dz
                 if VISC >= 2:
-                    kv = phys.visc_laminar(inv_re, C.visc_fb, inv_rsum, C.massb, rgw)
-                    ax += kv * dvx
-                    ay += kv * dvy
-                    az += kv * dvz
-                if VISC == 2:
-                    frx = fac * dx
-                    fry = fac * dy
-                    frz = fac * dz
-                    ax += C.massb * (txx * frx + txy * fry + txz * frz)
-                    ay += C.massb * (txy * frx + tyy * fry + tyz * frz)
-                    az += C.massb * (txz * frx + tyz * fry + tzz * frz)
-                    volj = -C.massb * inv_rhoj
-                    gxx += dvx * volj * frx
-                    gxy += dvx * volj * fry + dvy * volj * frx
-                    gxz += dvx * volj * frz + dvz * volj * frx
-                    gyy += dvy * volj * fry
-                    gyz += dvy * volj * frz + dvz * volj * fry
-                    gzz += dvz * volj * frz
-            ace[i, 0] = ax + C.gx
-            ace[i, 1] = ay + C.gy
-            ace[i, 2] = az + C.gz
+                    kv = C.visc_fb * rr2 * inv_both
+                    fx += kv * dvx
+                    fy += kv * dvy
+                    fz += kv * dvz
+                if VISC == 2:   # a wall carries no SPS stress of its own
+                    fx += txx * dx + txy * dy + txz * dz
+                    fy += txy * dx + tyy * dy + tyz * dz
+                    fz += txz * dx + tyz * dy + tzz * dz
+                    sv = sh * inv_rhoj
+                    hxx += dvx * sv * dx
+                    hxy += (dvx * dy + dvy * dx) * sv
+                    hxz += (dvx * dz + dvz * dx) * sv
+                    hyy += dvy * sv * dy
+                    hyz += (dvy * dz + dvz * dy) * sv
+                    hzz += dvz * sv * dz
+                bx += sh * fx
+                by += sh * fy
+                bz += sh * fz
+            ace[i, 0] = ax + C.mbf_b * bx + C.gx
+            ace[i, 1] = ay + C.mbf_b * by + C.gy
+            ace[i, 2] = az + C.mbf_b * bz + C.gz
             if (DDT == 1 or DDT == 2) and nbound > 0:
                 dd = zero   # DualSPHysics: no diffusion for fluid next to DBC walls (except "full")
-            drho[i] = ar + dd
+            drho[i] = ar + C.mbf_b * br + dd
             viscdt[i] = vq / vq_scale
             if VISC == 2:
-                gradvel[i, 0] = gxx
-                gradvel[i, 1] = gxy
-                gradvel[i, 2] = gxz
-                gradvel[i, 3] = gyy
-                gradvel[i, 4] = gyz
-                gradvel[i, 5] = gzz
+                gradvel[i, 0] = gxx - C.mbf_b * hxx
+                gradvel[i, 1] = gxy - C.mbf_b * hxy
+                gradvel[i, 2] = gxz - C.mbf_b * hxz
+                gradvel[i, 3] = gyy - C.mbf_b * hyy
+                gradvel[i, 4] = gyz - C.mbf_b * hyz
+                gradvel[i, 5] = gzz - C.mbf_b * hzz
 
 
 @njit(parallel=True)

@@ -2,14 +2,18 @@
 from .._numba import device
 from . import density_diffusion, eos, kernels, sps, tlsph, viscosity
 
+wendland_shape = device(kernels.wendland_shape)
 wendland_fac = device(kernels.wendland_fac)
 wendland_w = device(kernels.wendland_w)
+cubic_shape = device(kernels.cubic_shape)
 cubic_fac = device(kernels.cubic_fac)
 cubic_w = device(kernels.cubic_w)
 tait_pressure = device(eos.tait_pressure)
+visc_artificial_unit = device(viscosity.artificial_unit)
 visc_artificial = device(viscosity.artificial)
 visc_laminar = device(viscosity.laminar)
 ddt_molteni = device(density_diffusion.molteni)
+ddt_fourtakas_psi = device(density_diffusion.fourtakas_psi)
 ddt_fourtakas = device(density_diffusion.fourtakas)
 sps_tau = device(sps.sps_tau)
 svk_pk2 = device(tlsph.svk_pk2)

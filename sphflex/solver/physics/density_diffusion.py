@@ -24,3 +24,11 @@ def fourtakas(rho_a, rho_b, g_dot_r, inv_re, dot_rgradw, vol_b, dkc, rho0_over_b
     x = rho0_over_b * g_dot_r
     rho_h = x * (h1 + x * (h2 + x * h3))
     return dkc * F2 * ((rho_a - rho_b) - rho_h) * dot_rgradw * inv_re * vol_b
+
+
+def fourtakas_psi(rho_a, rho_b, g_dot_r, rho0_over_b, h1, h2, h3):
+    """The dynamic density difference ``(rho_a - rho_b) - rho_H`` of :func:`fourtakas` (Molteni's
+    term uses ``rho_a - rho_b`` itself); the pair loops multiply it by the kernel terms."""
+    x = rho0_over_b * g_dot_r
+    rho_h = x * (h1 + x * (h2 + x * h3))
+    return (rho_a - rho_b) - rho_h

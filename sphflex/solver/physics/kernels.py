@@ -39,8 +39,17 @@ def kernel_w(kind, q, alpha):
     return 0.0
 
 
+def wendland_shape(rr2, half_inv_h):
+    """F(r) / bfac of Wendland C2, ``(1 - q/2)^3`` (0 for q >= 2); ``half_inv_h = 1 / (2h)``.
+    The pair loops sum it and multiply by ``bfac`` (and the mass) once per particle."""
+    t = F1 - math.sqrt(rr2) * half_inv_h
+    t = t if t > F0 else F0   # (no max(): CUDA's needs a device at compile time)
+    return t * t * t
+
+
 def wendland_fac(rr2, inv_h, bfac):
-    """F(r) of Wendland C2: ``bfac * (1 - q/2)^3`` for q < 2, with ``bfac = -5 alpha_D / h^2``."""
+    """F(r) of Wendland C2: ``bfac * (1 - q/2)^3`` for q < 2, with ``bfac = -5 alpha_D / h^2``.
+    (Physics functions do not call each other: each compiles alone for every backend.)"""
     q = math.sqrt(rr2) * inv_h
     t = F1 - q * F05
     t = t if t > F0 else F0   # (no max(): CUDA's needs a device at compile time)
@@ -55,9 +64,19 @@ def wendland_w(rr2, inv_h, alpha):
     return alpha * t * t * t * t * (q * F2 + F1)
 
 
+def cubic_shape(rr2, inv_h):
+    """F(r) / bfac of the cubic spline: ``2.25 q - 3`` for q <= 1, ``-0.75 (2 - q)^2 / q`` for
+    1 < q < 2, 0 beyond."""
+    q = math.sqrt(rr2) * inv_h
+    if q <= F1:
+        return F225 * q - F3
+    t = F2 - q
+    t = t if t > F0 else F0
+    return -F075 * t * t / q
+
+
 def cubic_fac(rr2, inv_h, bfac):
-    """F(r) of the cubic spline, ``bfac = alpha_D / h^2``: ``bfac (2.25 q - 3)`` for q <= 1,
-    ``-0.75 bfac (2 - q)^2 / q`` for 1 < q < 2, 0 beyond."""
+    """F(r) of the cubic spline, ``bfac = alpha_D / h^2``: ``bfac`` times :func:`cubic_shape`."""
     q = math.sqrt(rr2) * inv_h
     if q <= F1:
         return bfac * (F225 * q - F3)

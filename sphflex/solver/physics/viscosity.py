@@ -6,6 +6,12 @@ Reciprocals shared by several pair terms are computed once per pair by the calle
 from .consts import F0, F2
 
 
+def artificial_unit(dot, inv_re_rsum, kav):
+    """:func:`artificial` per unit neighbour mass: ``kav min(v_ab . r_ab, 0) / ((r^2 + eta^2)(rho_a + rho_b))``
+    with ``kav = -2 alpha c0 h`` (``inv_re_rsum = 1 / ((r^2 + eta^2)(rho_a + rho_b))``)."""
+    return kav * (dot if dot < F0 else F0) * inv_re_rsum
+
+
 def artificial(dot, inv_re, h, visco_cbar, inv_rsum, mass_b):
     """Monaghan (1992) artificial viscosity, only for approaching pairs.
 
