@@ -5,11 +5,13 @@
 Runs DualSPHysics' CSM3 case (``cases/csm3.xml``, unmodified but for ``--dp`` and a probe at
 point A), or with ``--native`` the same beam drawn the sphflex way (``cases/csm3_native.xml``:
 one particle per dp x dp of the section, the clamp's last column on the cylinder surface, the
-second-order deformation gradient; ``across`` set with ``--var``), for ``--tmax`` seconds, measures mean +- amplitude [frequency] of the tip displacement
-over the last period (REFERENCE_DATA.md section 1.1) and compares with TH06 evaluated on the same
-record length (the 5 s window values of section 1.2). Writes a table and a plot (error against
-wall time) into docs/accuracy.md and docs/figures/csm3_accuracy.png. Each run is a separate
-process; wall time excludes compilation (the first call), which is reported apart.
+second-order deformation gradient; its variable ``across`` set per run), for ``--tmax`` seconds,
+measures mean +- amplitude [frequency] of the tip displacement over the last period
+(REFERENCE_DATA.md section 1.1) and compares with TH06 evaluated on the same record length (the
+5 s window values of section 1.2). Writes a table and a plot (error against wall time) into
+docs/accuracy.md (section csm3 or csm3_native) and docs/figures/csm3[_native]_accuracy.png.
+Each run is a separate process; wall time excludes compilation (the first call), which is
+reported apart.
 """
 from __future__ import annotations
 

@@ -147,8 +147,10 @@ def fluid_forces(KER, VISC, DDT, DIM, VW,
     Work goes cell by cell: the candidate neighbours of a cell (3 row ranges in 2-D, 9 in 3-D)
     are copied once into a per-thread structure-of-arrays buffer (``bufs`` fluid, ``bufb``
     boundary, shape (threads, fields, candidates)), so the inner loop runs over contiguous
-    memory with unsigned indices and no branches; it vectorises. The maximum of the viscous dt
-    term is reduced as an integer (``vq_scale`` units) for the same reason.
+    memory with unsigned indices and no branches; it vectorises (``VW``: lanes per vector, the
+    padding of the buffers). The maximum of the viscous dt term is reduced as an integer
+    (``vq_scale`` units) for the same reason. The sums are kernel-shape weighted: ``bfac`` times
+    the neighbour mass (and the other constant factors) are applied once per particle.
     """
     literally(KER)
     literally(VISC)
@@ -194,8 +196,8 @@ def fluid_forces(KER, VISC, DDT, DIM, VW,
                     bb[7, nb] = bpress[j]
                     bb[8, nb] = C.one / brho[j]
                     nb += np.uint64(1)
-        # pad both buffers to whole vectors with still particles 100 h away: they add exact
-        # zeros, and the inner loops run in blocks of VW without a scalar remainder
+        # pad both buffers to a multiple of the vector width VW with still particles 100 h away:
+        # they add exact zeros, and the vectorised inner loops need no scalar remainder
         i0 = fcellstart[c]
         px = fpos[i0, 0] + C.pad
         vw = np.uint64(VW)
