@@ -39,7 +39,8 @@ def test_float32_stays_float32():
 
     for fn, args in [(cpu.wendland_fac, 3), (cpu.cubic_fac, 3), (cpu.wendland_w, 3), (cpu.cubic_w, 3),
                      (cpu.tait_pressure, 5), (cpu.visc_artificial, 6), (cpu.visc_laminar, 5),
-                     (cpu.ddt_molteni, 6), (cpu.ddt_fourtakas, 11)]:
+                     (cpu.ddt_molteni, 6), (cpu.ddt_fourtakas, 11), (cpu.wendland_shape, 2),
+                     (cpu.cubic_shape, 2), (cpu.visc_artificial_unit, 3), (cpu.ddt_fourtakas_psi, 7)]:
         sig = (float32,) * args
         fn.compile(sig)
         res = fn.overloads[sig].signature.return_type
@@ -74,7 +75,8 @@ PHYSICS = [
     (eos.tait_pressure, 5), (viscosity.artificial, 6), (viscosity.laminar, 5),
     (density_diffusion.molteni, 6), (density_diffusion.fourtakas, 11), (sps.sps_tau, 10),
     (tlsph.svk_pk2, 11), (tlsph.pk1, 15), (tlsph.strain_energy_density, 4), (tlsph.hourglass_factor, 12),
-    (tlsph.von_mises, 6),
+    (tlsph.von_mises, 6), (kernels.wendland_shape, 2), (kernels.cubic_shape, 2), (viscosity.artificial_unit, 3),
+    (density_diffusion.fourtakas_psi, 7),
 ]
 
 
@@ -94,3 +96,25 @@ def test_physics_compiles_for_cuda(fn, nargs, prec):
         raise
     assert ".visible .func" in ptx
     assert ("f32" in ptx) if prec == "float32" else ("f64" in ptx)
+
+
+def test_pair_loop_forms_match_the_full_terms():
+    """The factored forms the fluid loop sums (constants applied once per particle) equal the
+    documented pair terms (to float32 rounding: the module constants are float32, so plain Python
+    evaluates these in single precision)."""
+    h, dp = 0.02, 0.01
+    for kind in (WENDLAND, CUBIC):
+        kc = kernel_constants(kind, 2, h, dp)
+        shape = kernels.wendland_shape if kind == WENDLAND else kernels.cubic_shape
+        arg = 0.5 / h if kind == WENDLAND else 1 / h
+        fac = kernels.wendland_fac if kind == WENDLAND else kernels.cubic_fac
+        for r in (0.1 * h, 0.9 * h, 1.5 * h, 2.5 * h):
+            assert kc["bfac"] * shape(r * r, arg) == pytest.approx(fac(r * r, 1 / h, kc["bfac"]), rel=1e-6, abs=0)
+    dot, inv_re, inv_rsum, alpha_c0, m = -0.3, 1 / 5e-4, 1 / 2003.0, 0.02 * 30.0, 4e-2
+    full = viscosity.artificial(dot, inv_re, h, alpha_c0, inv_rsum, m)
+    assert m * viscosity.artificial_unit(dot, inv_re * inv_rsum, -2 * h * alpha_c0) == pytest.approx(full, rel=1e-6)
+    b, rho0, gamma = 1.2e5, 1000.0, 7.0
+    h1, h2, h3 = rho0 / gamma, rho0 / gamma * (1 / gamma - 1) / 2, rho0 / gamma * (1 / gamma - 1) * (1 / gamma - 2) / 6
+    psi = density_diffusion.fourtakas_psi(1003.0, 1001.0, 0.05, rho0 / b, h1, h2, h3)
+    full = density_diffusion.fourtakas(1003.0, 1001.0, 0.05, 2.0, 3.0, 0.5, 0.7, rho0 / b, h1, h2, h3)
+    assert 0.7 * 2 * psi * 3.0 * 2.0 * 0.5 == pytest.approx(full, rel=1e-6)
