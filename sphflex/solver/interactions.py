@@ -479,7 +479,10 @@ def bound_interaction(KER, VISC, DIM, FSI, bpos, bvel, brho, bpress, bcellstart,
     Every row: the density rate of the dynamic boundary condition (continuity with the fluid).
     With ``FSI``, rows with ``fsirow >= 0`` (structure particles) also get the acceleration per
     unit boundary mass from the fluid's pressure and viscous pair forces, into
-    ``facc[fsirow]`` (:func:`reaction`: the exact opposite of what the fluid feels).
+    ``facc[fsirow, :3]`` (:func:`reaction`: the exact opposite of what the fluid feels), and in
+    ``facc[fsirow, 3:]`` the coefficient of their own velocity in their density rate,
+    ``sum_j m_j grad_i W_ij``, with which the integrator takes their density over the step with
+    the velocity the structure actually moved at (:func:`structure_density`).
     """
     literally(KER)
     literally(VISC)
@@ -501,6 +504,9 @@ def bound_interaction(KER, VISC, DIM, FSI, bpos, bvel, brho, bpress, bcellstart,
             ax = zero
             ay = zero
             az = zero
+            gx = zero
+            gy = zero
+            gz = zero
             rhoi = brho[i]
             pi_ = bpress[i]
             tensi = zero
@@ -520,6 +526,10 @@ def bound_interaction(KER, VISC, DIM, FSI, bpos, bvel, brho, bpress, bcellstart,
                         fac = _fac(KER, rr2, C.inv_h, C.bfac)
                         ar += C.massf * (dvx * dx + dvy * dy + dvz * dz) * fac
                         if FSI:
+                            if force:
+                                gx += C.massf * dx * fac
+                                gy += C.massf * dy * fac
+                                gz += C.massf * dz * fac
                             if force and rr2 < C.fourh2:
                                 t0 = t1 = t2 = t3 = t4 = t5 = zero
                                 if VISC == 2:
@@ -540,6 +550,25 @@ def bound_interaction(KER, VISC, DIM, FSI, bpos, bvel, brho, bpress, bcellstart,
                 facc[r, 0] = ax
                 facc[r, 1] = ay
                 facc[r, 2] = az
+                facc[r, 3] = gx
+                facc[r, 4] = gy
+                facc[r, 5] = gz
+
+
+@njit(parallel=True)
+def structure_density(rho, rho_m1, drho, bvel, fsirow, vbar, facc, dt, rho0):
+    """Density of the structure rows (``fsirow >= 0``) after a Verlet step: ``rho^n + dt (D +
+    (vbar - v^n) . G)``, ``D`` the continuity rate of the interaction (taken at ``v^n``), ``G =
+    facc[:, 3:]`` its coefficient of the particle's own velocity, ``vbar`` the velocity the
+    particle moved at over the step; floored at ``rho0``. ``rho_m1`` holds ``rho^n``."""
+    for i in prange(rho.shape[0]):
+        r = fsirow[i]
+        if r >= 0:
+            d = drho[i]
+            for c in range(3):
+                d += (vbar[r, c] - bvel[i, c]) * facc[r, 3 + c]
+            rn = rho_m1[i] + d * dt
+            rho[i] = rn if rn > rho0 else rho0
 
 
 def occupied(cellstart):

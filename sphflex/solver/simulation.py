@@ -142,7 +142,8 @@ class Simulation:
         self.bound_moves = self.driver.moves and b.n > 0
         b.add("drive", dtype=np.int64, values=self.driver.drive)
         b.add("fsirow", dtype=np.int64, values=self.driver.fsirow)
-        self.fsi_acc = np.zeros((self.driver.nstruct, 3), dtype=dt)
+        self.vbar = np.zeros((self.driver.nstruct, 3), dtype=dt)   # structure velocity over the last step
+        self.fsi_acc = np.zeros((self.driver.nstruct, 6), dtype=dt)   # force per unit mass, density-rate coefficient
         self.substeps = int(p["FlexStrucSubsteps"])
         if self.substeps < 0:
             raise CaseError(f"FlexStrucSubsteps must be 0 (automatic) or a positive count, not {self.substeps}",
@@ -232,6 +233,8 @@ class Simulation:
             if predictor is False:
                 b.pos[:] = b.pos_n
                 b.vel[:] = b.vel_n
+            else:
+                b.pos_n[:] = b.pos
             _, n, b.dt_pre, status, bad = advance_body(
                 integ, 0.0, dt, nsub, b.dt_pre, c.cflnumber, c.h, b.cs,
                 0.0, dt / nsub, (BLOWUP_MACH * b.cs) ** 2, c.dim, b.ns, b.pos, b.vel, b.pos_pre, b.vel_pre,
@@ -239,9 +242,30 @@ class Simulation:
                 b.consts(c.gravity), b.ext, b.F, b.B, b.sed, b.acc, b.hgerr, stats, True)
             if status:
                 self._body_unstable(b, status, bad)
+            if predictor is None:
+                k = self.driver.body_offset[self.bodies.index(b)] - self.driver.nmov
+                np.multiply(b.pos[:b.ns] - b.pos_n[:b.ns], 1.0 / dt, out=self.vbar[k:k + b.ns])
+        if predictor is None:
+            self.structure_density(dt)
         self.substep_stats[0] += nsub
         self.substep_stats[1] += 1
         self.timers["structure"] = self.timers.get("structure", 0.0) + time.perf_counter() - t0
+
+    #: Verlet: step the structure particles' density semi-implicitly (False: the fluid's leapfrog,
+    #: as DualSPHysics does, which lets a light structure in water grow unstable; kept for tests)
+    semi_implicit_structure_density = True
+
+    def structure_density(self, dt):
+        """Verlet: the structure particles' density over the step, ``rho^n + dt D``, with ``D``
+        their continuity rate taken at the velocity they moved at over the step (semi-implicit,
+        like their positions) instead of the fluid's leapfrog ``rho^{n-1} + 2 dt D^n``. The leapfrog
+        density beside a semi-implicit-Euler velocity is an unstable pair (amplification
+        ``1 + (omega dt)^2/4`` per step for the acoustic spring between a structure particle and
+        the fluid); see docs/fsi.md and :func:`~sphflex.solver.interactions.structure_density`."""
+        if self.coupled and self.bound.n and self.fluid.n and self.semi_implicit_structure_density:
+            b = self.bound
+            ia.structure_density(b.rho, b.rho_m1, b.drho, b.vel, b.fsirow, self.vbar, self.fsi_acc,
+                                 b.dtype.type(dt), b.dtype.type(self.rho0))
 
     def _substeps(self, dt):
         """Structure sub-steps in a fluid step of ``dt``."""
@@ -308,7 +332,7 @@ class Simulation:
                 # force on a structure particle = massbound x (acceleration per unit boundary mass)
                 k = 0
                 for bd_ in self.bodies:
-                    np.multiply(self.fsi_acc[k:k + bd_.ns], bd_.dtype.type(self.case.constants.massbound / bd_.mass),
+                    np.multiply(self.fsi_acc[k:k + bd_.ns, :3], bd_.dtype.type(self.case.constants.massbound / bd_.mass),
                                 out=bd_.ext)
                     k += bd_.ns
         if sc.visc == 2:
