@@ -7,8 +7,11 @@
 - A plate two particles thick, clamped in the floor, hit by a dam-break front and overtopped: it
   stays whole (det F > 0, no neighbour pair closer than 0.3 dp), no particle escapes the tank, no
   fluid particle gets within dp/2 of a structure particle, energy stays bounded.
+- A light plate deep in liquid under the Verlet scheme (DualSPHysics' deep rolling tank, coarser):
+  its energy stays flat (the structure particles' density must be stepped semi-implicitly).
 """
 import json
+import os
 
 import h5py
 import numpy as np
@@ -58,3 +61,24 @@ def test_thin_plate_hit_by_dam_break(tmp_path):
     with h5py.File(sorted((tmp_path / "run" / "hdf5").glob("Part_*.h5"))[-1], "r") as h:
         pos = h["particles"]["pos"][...]
     assert (pos[:, 0] > -0.02).all() and (pos[:, 0] < 0.42).all() and (pos[:, 2] > -0.02).all()
+
+
+@pytest.mark.validation
+def test_light_plate_in_deep_oil_verlet(tmp_path):
+    """DualSPHysics' deep rolling tank (a 4 mm plate of 1,100 kg/m^3 standing in 0.115 m of oil,
+    added mass about 19 times its own) at dp = 0.002, its Verlet scheme at one rate, 0.06 s.
+    With the structure particles' density on the fluid's leapfrog (DualSPHysics' way) the plate's
+    kinetic energy grows exponentially, x4 per 0.01 s from t ~ 0.02 s (9.7e-4 J at 0.06 s, total
+    energy +0.68 %); with the semi-implicit density it stays at ~2e-5 J and the total within 2e-5."""
+    from ...conftest import CASES
+
+    case = open_case(os.path.join(CASES, "rollingtank_deep.xml"), dp=0.002)
+    assert case.parameters["StepAlgorithm"] == 1
+    info = run(case, str(tmp_path / "run"), tmax=0.06, tout=0.01, vtk=False, echo=lambda s: None)
+    assert info["status"] == "finished"
+    assert info["excluded"] == {"pos": 0, "rho": 0}
+    rows = np.genfromtxt(tmp_path / "run" / "structure_mk12.csv", delimiter=";", names=True)
+    assert np.isfinite(rows["total"]).all()
+    assert rows["kinetic"].max() < 1e-4
+    assert np.abs(rows["total"] - rows["total"][0]).max() < 2e-4 * rows["total"][0]
+    assert rows["min_detF"].min() > 0.99
