@@ -189,6 +189,7 @@ class Verlet(Integrator):
             _copy_rows(f.vel, f.vel_m1)
             _copy_vec(f.rho, f.rho_m1)
             vm, rm = f.vel_m1, f.rho_m1
+        s.verlet_euler = dtv == dt
         _verlet_fluid(f.pos, f.vel, f.rho, vm, rm, f.ace, f.drho, t(dt), t(dtv), t(0.5 * dt * dt))
         for b in s.bound_sets():
             if dtv == dt:

@@ -133,6 +133,7 @@ class Simulation:
             body.vel_pre = body.vel.copy()
             body.pos_n = body.pos.copy()      # state at the start of a coupled step
             body.vel_n = body.vel.copy()
+            body.ext_prev = np.zeros_like(body.ext)   # sub-stepped Verlet: the fluid force last applied
             body.dt_pre = p["DtIni"] or c.cflnumber * c.h / max(c.cs0, body.cs)
             body.compute(c.gravity)     # F, stresses and energies of the initial state
         # prescribed motion and structures move boundary rows: a driver sets them each interaction
@@ -144,6 +145,7 @@ class Simulation:
         b.add("fsirow", dtype=np.int64, values=self.driver.fsirow)
         self.vbar = np.zeros((self.driver.nstruct, 3), dtype=dt)   # structure velocity over the last step
         self.fsi_acc = np.zeros((self.driver.nstruct, 6), dtype=dt)   # force per unit mass, density-rate coefficient
+        self.verlet_euler = True          # set by the Verlet integrator: this step is its Euler step
         self.substeps = int(p["FlexStrucSubsteps"])
         if self.substeps < 0:
             raise CaseError(f"FlexStrucSubsteps must be 0 (automatic) or a positive count, not {self.substeps}",
@@ -235,6 +237,13 @@ class Simulation:
                 b.vel[:] = b.vel_n
             else:
                 b.pos_n[:] = b.pos
+                # Verlet: the fluid force acts on the structure as a leapfrog impulse,
+                # v^{n+1} - v^{n-1} = 2 dt a_fluid^n, like the fluid's own forces (a forward-Euler
+                # impulse beside the fluid's leapfrog density is an unstable pair; docs/fsi.md);
+                # plain on the scheme's Euler steps. Held over the sub-steps when sub-stepped.
+                if not self.verlet_euler:
+                    np.subtract(2.0 * b.ext, b.ext_prev, out=b.ext)
+                b.ext_prev[:] = b.ext
             _, n, b.dt_pre, status, bad = advance_body(
                 integ, 0.0, dt, nsub, b.dt_pre, c.cflnumber, c.h, b.cs,
                 0.0, dt / nsub, (BLOWUP_MACH * b.cs) ** 2, c.dim, b.ns, b.pos, b.vel, b.pos_pre, b.vel_pre,

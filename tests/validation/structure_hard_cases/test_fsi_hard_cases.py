@@ -66,19 +66,26 @@ def test_thin_plate_hit_by_dam_break(tmp_path):
 @pytest.mark.validation
 def test_light_plate_in_deep_oil_verlet(tmp_path):
     """DualSPHysics' deep rolling tank (a 4 mm plate of 1,100 kg/m^3 standing in 0.115 m of oil,
-    added mass about 19 times its own) at dp = 0.002, its Verlet scheme at one rate, 0.06 s.
-    With the structure particles' density on the fluid's leapfrog (DualSPHysics' way) the plate's
-    kinetic energy grows exponentially, x4 per 0.01 s from t ~ 0.02 s (9.7e-4 J at 0.06 s, total
-    energy +0.68 %); with the semi-implicit density it stays at ~2e-5 J and the total within 2e-5."""
+    added mass about 19 times its own) at dp = 0.002 under its Verlet scheme, 0.1 s, at one rate
+    and sub-stepped. Measured before the fixes (docs/fsi.md): with the structure particles' density
+    on the fluid's leapfrog the one-rate plate's kinetic energy grew x4 per 0.01 s from t ~ 0.02 s;
+    with that fixed but the fluid force applied as a forward-Euler impulse it still grew (9.3e-5 J
+    at 0.1 s, 6.4e-3 J at 0.2 s) and sub-stepped faster (0.023 J at 0.04 s). Now both stay at
+    ~1e-5 J and agree."""
     from ...conftest import CASES
 
-    case = open_case(os.path.join(CASES, "rollingtank_deep.xml"), dp=0.002)
-    assert case.parameters["StepAlgorithm"] == 1
-    info = run(case, str(tmp_path / "run"), tmax=0.06, tout=0.01, vtk=False, echo=lambda s: None)
-    assert info["status"] == "finished"
-    assert info["excluded"] == {"pos": 0, "rho": 0}
-    rows = np.genfromtxt(tmp_path / "run" / "structure_mk12.csv", delimiter=";", names=True)
-    assert np.isfinite(rows["total"]).all()
-    assert rows["kinetic"].max() < 1e-4
-    assert np.abs(rows["total"] - rows["total"][0]).max() < 2e-4 * rows["total"][0]
-    assert rows["min_detF"].min() > 0.99
+    rows = {}
+    for sub in (1, 0):
+        case = open_case(os.path.join(CASES, "rollingtank_deep.xml"), dp=0.002)
+        assert case.parameters["StepAlgorithm"] == 1
+        out = tmp_path / f"run{sub}"
+        info = run(case, str(out), tmax=0.1, tout=0.01, vtk=False, substeps=sub, echo=lambda s: None)
+        assert info["status"] == "finished"
+        assert info["excluded"] == {"pos": 0, "rho": 0}
+        r = rows[sub] = np.genfromtxt(out / "structure_mk12.csv", delimiter=";", names=True)
+        assert np.isfinite(r["total"]).all()
+        assert r["kinetic"].max() < 3e-5
+        assert np.abs(r["total"] - r["total"][0]).max() < 1.5e-4 * r["total"][0]
+        assert r["min_detF"].min() > 0.99
+    assert info["structure_substeps"]["mean"] > 2          # sub-stepped really
+    assert np.allclose(rows[0]["strain"][1:], rows[1]["strain"][1:], rtol=0.05)
