@@ -217,7 +217,7 @@ def _bound_run(KER, VISC, dim, fsi, seed=3):
     ia.pressure(br, C, bpress)
     ncx, ncy, ncz = (int(x) for x in grid.n)
     drho = np.zeros(nb)
-    facc = np.zeros((nb, 3))
+    facc = np.zeros((nb, 6))          # force per unit boundary mass, density-rate coefficient G
     rows = np.arange(nb, dtype=np.int64) if fsi else np.full(nb, -1, dtype=np.int64)
     tau = ftau if VISC == 2 else np.zeros((0, 6))
     LiteralCall(ia.bound_interaction, 4)(KER, VISC, dim, fsi, bp, bv, br, bpress, bcs, ia.occupied(bcs), rows,
@@ -258,7 +258,7 @@ def test_fluid_structure_forces_are_equal_and_opposite(KER, VISC, dim):
     r = _bound_run(KER, VISC, dim, True, seed=11 + KER + VISC + dim)
     g = np.array([r.C.gx, r.C.gy, r.C.gz])
     on_fluid = r.C.massf * (r.ace - g).sum(0)
-    on_bound = r.C.massb * r.facc.sum(0)
+    on_bound = r.C.massb * r.facc[:, :3].sum(0)
     scale = r.C.massf * np.abs(r.ace - g).sum()
     np.testing.assert_allclose(on_fluid, -on_bound, atol=1e-11 * scale)
     assert np.abs(on_bound).max() > 1e-3 * scale      # the boundary really is loaded
