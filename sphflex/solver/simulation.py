@@ -133,7 +133,7 @@ class Simulation:
             body.vel_pre = body.vel.copy()
             body.pos_n = body.pos.copy()      # state at the start of a coupled step
             body.vel_n = body.vel.copy()
-            body.ext_prev = np.zeros_like(body.ext)   # sub-stepped Verlet: the fluid force last applied
+            body.ext_prev = np.zeros_like(body.ext)   # Verlet: the fluid acceleration last applied
             body.dt_pre = p["DtIni"] or c.cflnumber * c.h / max(c.cs0, body.cs)
             body.compute(c.gravity)     # F, stresses and energies of the initial state
         # prescribed motion and structures move boundary rows: a driver sets them each interaction
@@ -260,10 +260,6 @@ class Simulation:
         self.substep_stats[1] += 1
         self.timers["structure"] = self.timers.get("structure", 0.0) + time.perf_counter() - t0
 
-    #: Verlet: step the structure particles' density semi-implicitly (False: the fluid's leapfrog,
-    #: as DualSPHysics does, which lets a light structure in water grow unstable; kept for tests)
-    semi_implicit_structure_density = True
-
     def structure_density(self, dt):
         """Verlet: the structure particles' density over the step, ``rho^n + dt D``, with ``D``
         their continuity rate taken at the velocity they moved at over the step (semi-implicit,
@@ -271,7 +267,7 @@ class Simulation:
         density beside a semi-implicit-Euler velocity is an unstable pair (amplification
         ``1 + (omega dt)^2/4`` per step for the acoustic spring between a structure particle and
         the fluid); see docs/fsi.md and :func:`~sphflex.solver.interactions.structure_density`."""
-        if self.coupled and self.bound.n and self.fluid.n and self.semi_implicit_structure_density:
+        if self.coupled and self.bound.n and self.fluid.n:
             b = self.bound
             ia.structure_density(b.rho, b.rho_m1, b.drho, b.vel, b.fsirow, self.vbar, self.fsi_acc,
                                  b.dtype.type(dt), b.dtype.type(self.rho0))
