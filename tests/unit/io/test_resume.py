@@ -62,8 +62,16 @@ def test_fluid_verlet_with_gauges(tmp_path):
     assert "RESUMED from restart.h5: part 3" in log
 
 
-def test_coupled_substepped_with_probes(tmp_path):
-    case = open_case(thin_plate_dambreak(tmp_path / "plate.xml", dp=0.008, tmax=0.02, tout=0.005))
+@pytest.mark.parametrize("scheme", [2, 1])
+def test_coupled_substepped_with_probes(tmp_path, scheme):
+    """Symplectic, and Verlet (whose coupling carries the last fluid impulse between steps)."""
+    xml = thin_plate_dambreak(tmp_path / "plate.xml", dp=0.008, tmax=0.02, tout=0.005)
+    text = open(xml).read()
+    old = '<parameter key="StepAlgorithm" value="2" />'
+    assert old in text
+    open(xml, "w").write(text.replace(old, f'<parameter key="StepAlgorithm" value="{scheme}" />'))
+    case = open_case(xml)
+    assert case.parameters["StepAlgorithm"] == scheme
     whole, part = resumed(case, tmp_path, 0.01, 0.02, 0.005)
     same_run(whole, part, ["probes/tip.csv", "structure"])
 
