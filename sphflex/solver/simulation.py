@@ -231,7 +231,7 @@ class Simulation:
         nsub = self._substeps(dt)
         integ = 1 if predictor is None else 2
         stats = np.array([np.inf, 0.0, 0.0])
-        for b in self.bodies:
+        for b, off in zip(self.bodies, self.driver.body_offset):
             if predictor is False:
                 b.pos[:] = b.pos_n
                 b.vel[:] = b.vel_n
@@ -252,7 +252,7 @@ class Simulation:
             if status:
                 self._body_unstable(b, status, bad)
             if predictor is None:
-                k = self.driver.body_offset[self.bodies.index(b)] - self.driver.nmov
+                k = off - self.driver.nmov      # this body's rows in the stacked structure arrays
                 np.multiply(b.pos[:b.ns] - b.pos_n[:b.ns], 1.0 / dt, out=self.vbar[k:k + b.ns])
         if predictor is None:
             self.structure_density(dt)
