@@ -19,9 +19,12 @@ Layout::
 """
 from __future__ import annotations
 
+import glob
 import hashlib
 import json
 import numbers
+import os
+import shutil
 
 import h5py
 import numpy as np
@@ -143,3 +146,68 @@ def load(path, sim, gauges, probes, writer, fingerprint):
     writer._tables = w["tables"]
     sim.after_restore()
     return part, next_out
+
+
+# -- carrying a run to another machine ------------------------------------------------------------
+#: what :func:`pack` takes of a run directory besides its checkpoint (small tables and reports)
+PACKED_GLOBS = ("run.json", "fsi_mk*.json")
+
+
+def compact_copy(src, dst, level=4):
+    """Copy the HDF5 file ``src`` to ``dst`` (atomically) with every array gzip-compressed
+    (byte shuffle first): a checkpoint of a 2D run shrinks several times, and h5py reads it
+    back unchanged."""
+    with h5py.File(src, "r") as f, atomic_path(dst) as tmp:
+        with h5py.File(tmp, "w") as g:
+            g.attrs.update(dict(f.attrs))
+
+            def copy(name, obj):
+                if isinstance(obj, h5py.Group):
+                    g.require_group(name).attrs.update(dict(obj.attrs))
+                    return
+                if obj.shape == () or obj.dtype.kind in "OSU" or obj.size == 0:
+                    d = g.create_dataset(name, data=obj[()])
+                else:
+                    d = g.create_dataset(name, data=obj[...], compression="gzip", compression_opts=level,
+                                         shuffle=True)
+                d.attrs.update(dict(obj.attrs))
+
+            f.visititems(copy)
+
+
+def pack(run_dir, dest):
+    """Put what ``sphflex run --resume`` needs to continue ``run_dir`` elsewhere into the folder
+    ``dest``: the checkpoint and the first snapshot (the reference state of the post-processing),
+    both compressed, and the run's small reports (``run.json``, ``fsi_mk*.json``: the rows of
+    the snapshots that are not carried). Returns the files written."""
+    src = os.path.join(run_dir, NAME)
+    if not os.path.exists(src):
+        raise CaseError(f"nothing to pack: {run_dir} has no {NAME}", Where(file=src))
+    os.makedirs(dest, exist_ok=True)
+    out = [os.path.join(dest, NAME)]
+    compact_copy(src, out[0])
+    first = sorted(glob.glob(os.path.join(run_dir, "hdf5", "Part_[0-9][0-9][0-9][0-9].h5")))[:1]
+    if first:
+        out.append(os.path.join(dest, os.path.basename(first[0])))
+        compact_copy(first[0], out[-1])
+    for pattern in PACKED_GLOBS:
+        for path in sorted(glob.glob(os.path.join(run_dir, pattern))):
+            out.append(os.path.join(dest, os.path.basename(path)))
+            with atomic_path(out[-1]) as tmp:
+                shutil.copyfile(path, tmp)
+    return out
+
+
+def unpack(src, run_dir):
+    """The inverse of :func:`pack`: lay the folder ``src`` out as the run directory ``run_dir``
+    (which must not hold a run), ready for ``sphflex run CASE --out RUN_DIR --resume``."""
+    if os.path.exists(os.path.join(run_dir, NAME)) or glob.glob(os.path.join(run_dir, "hdf5", "*.h5")):
+        raise CaseError(f"{run_dir} already holds a run: unpack into a new directory", Where(file=run_dir))
+    if not os.path.exists(os.path.join(src, NAME)):
+        raise CaseError(f"{src} holds no packed run (no {NAME})", Where(file=src))
+    os.makedirs(os.path.join(run_dir, "hdf5"), exist_ok=True)
+    for path in sorted(glob.glob(os.path.join(src, "*"))):
+        name = os.path.basename(path)
+        target = os.path.join(run_dir, "hdf5", name) if name.startswith("Part_") else os.path.join(run_dir, name)
+        with atomic_path(target) as tmp:
+            shutil.copyfile(path, tmp)

@@ -9,7 +9,11 @@ import numpy as np
 
 from ..cases.model import TYPE_FLUID
 from ..errors import CaseError
+from ..io.atomic import write_text
 from .measure import snapshots
+
+#: the per-snapshot rows of :func:`fsi_report`, kept in the run directory (``fsi_mk<MK>.json``)
+CACHE = "fsi_mk{mk}.json"
 
 
 def _rigid_fit(X, x):
@@ -28,7 +32,12 @@ def fsi_report(run_dir, mk, tip=None, frame_mk=None):
     fluid particles closer than dp/2 to a structure particle (inside the structure). With
     ``frame_mk`` (a moving rigid block, e.g. a rolling tank) the tip displacement is taken in
     that block's frame, and the fluid particles outside the block's initial bounding box (in its
-    frame: lost through its walls) are counted. Returns a summary dict with the ``series``."""
+    frame: lost through its walls) are counted. Returns a summary dict with the ``series``.
+
+    The rows are kept in ``RUN_DIR/fsi_mk<MK>.json``: a snapshot no longer on disk (a long run
+    whose snapshots were removed, or one carried to another machine by its checkpoint and first
+    snapshot, :func:`sphflex.io.checkpoint.pack`) keeps its row from there; a snapshot on disk is
+    always read again. Rows for another tip or frame are not used."""
     from scipy.spatial import cKDTree
 
     files = snapshots(run_dir)
@@ -56,6 +65,14 @@ def fsi_report(run_dir, mk, tip=None, frame_mk=None):
             raise CaseError(f"mk {frame_mk} has no particles in this run")
         fid, F0 = ids[fsel], pos0[fsel]
         lo, hi = F0.min(axis=0) - 0.5 * dp, F0.max(axis=0) + 0.5 * dp
+    key = {"tip_id": tip_id, "tip_x0": x0.tolist(), "frame_mk": frame_mk}
+    cache = os.path.join(run_dir, CACHE.format(mk=mk))
+    rows = {}
+    if os.path.exists(cache):
+        with open(cache, encoding="utf-8") as fh:
+            kept = json.load(fh)
+        if kept.get("key") == key:
+            rows = {r["snapshot"]: r for r in kept["rows"]}
     for path in files:
         with h5py.File(path, "r") as h:
             g = h["particles"]
@@ -80,12 +97,16 @@ def fsi_report(run_dir, mk, tip=None, frame_mk=None):
         if len(fl):
             d, _ = cKDTree(pos[s]).query(fl, distance_upper_bound=0.5 * dp)
             inside = int(np.isfinite(d).sum())
-        series["time"].append(t)
-        series["ux"].append(float(pos[w[0], 0] - x0[0]))
-        series["uz"].append(float(pos[w[0], 2] - x0[2]))
-        series["inside"].append(inside)
-        series["min_detF"].append(float(detf[s].min()) if detf is not None else float("nan"))
-        series["outside"].append(outside)
+        rows[os.path.basename(path)] = {
+            "snapshot": os.path.basename(path), "time": t, "ux": float(pos[w[0], 0] - x0[0]),
+            "uz": float(pos[w[0], 2] - x0[2]), "inside": inside,
+            "min_detF": float(detf[s].min()) if detf is not None else None, "outside": outside}
+    ordered = sorted(rows.values(), key=lambda r: (r["time"], r["snapshot"]))
+    write_text(cache, json.dumps({"key": key, "rows": ordered}, indent=0))
+    for r in ordered:
+        for name in series:
+            v = r[name]
+            series[name].append(float("nan") if v is None else v)
     run = {}
     rj = os.path.join(run_dir, "run.json")
     if os.path.exists(rj):

@@ -76,6 +76,37 @@ def test_coupled_substepped_with_probes(tmp_path, scheme):
     same_run(whole, part, ["probes/tip.csv", "structure"])
 
 
+def test_carried_run_resumes_on_a_fresh_directory(tmp_path):
+    """pack -> unpack -> resume: only the (compressed) checkpoint, the first snapshot and the small
+    reports travel, and the run goes on bit for bit; the FSI report of the carried run keeps the
+    rows of the snapshots left behind and equals the report of the uninterrupted run."""
+    from sphflex.io import checkpoint
+    from sphflex.post.fsi import fsi_report
+
+    case = open_case(thin_plate_dambreak(tmp_path / "plate.xml", dp=0.008, tmax=0.02, tout=0.005))
+    whole = str(tmp_path / "whole")
+    run(case, whole, tmax=0.02, tout=0.005, **QUIET)
+    here = str(tmp_path / "here")
+    run(case, here, tmax=0.01, tout=0.005, **QUIET)
+    before = fsi_report(here, 12)
+    assert before["snapshots"] == 3
+    files = checkpoint.pack(here, str(tmp_path / "carried"))
+    names = sorted(os.path.basename(f) for f in files)
+    assert names == ["Part_0000.h5", "fsi_mk12.json", "restart.h5", "run.json"]
+    assert os.path.getsize(tmp_path / "carried" / "restart.h5") < os.path.getsize(os.path.join(here, "restart.h5"))
+    there = str(tmp_path / "there")
+    checkpoint.unpack(str(tmp_path / "carried"), there)
+    with pytest.raises(CaseError, match="already holds a run"):
+        checkpoint.unpack(str(tmp_path / "carried"), there)
+    info = run(case, there, tmax=0.02, tout=0.005, resume=True, **QUIET)
+    assert info["status"] == "finished"
+    same_run(whole, there, ["structure"])
+    a, b = fsi_report(whole, 12), fsi_report(there, 12)
+    assert a["snapshots"] == b["snapshots"] == 5 and len(os.listdir(os.path.join(there, "hdf5"))) == 3
+    for name in ("time", "ux", "uz", "inside", "min_detF", "outside"):
+        assert a["series"][name] == b["series"][name], name
+
+
 def test_structure_alone(tmp_path):
     case = open_case(cantilever(tmp_path / "beam.xml", dp=0.01, tmax=0.02, tout=0.005))
     whole, part = resumed(case, tmp_path, 0.01, 0.02, 0.005)
