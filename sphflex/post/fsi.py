@@ -102,7 +102,10 @@ def fsi_report(run_dir, mk, tip=None, frame_mk=None):
             "uz": float(pos[w[0], 2] - x0[2]), "inside": inside,
             "min_detF": float(detf[s].min()) if detf is not None else None, "outside": outside}
     ordered = sorted(rows.values(), key=lambda r: (r["time"], r["snapshot"]))
-    write_text(cache, json.dumps({"key": key, "rows": ordered}, indent=0))
+    try:
+        write_text(cache, json.dumps({"key": key, "rows": ordered}, indent=0))
+    except OSError:      # a read-only run directory: report without keeping the rows
+        pass
     for r in ordered:
         for name in series:
             v = r[name]
