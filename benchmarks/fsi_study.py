@@ -252,7 +252,7 @@ def _energy_line(out, mk):
     t = np.genfromtxt(path, delimiter=";", names=True)
     drift = np.abs(t["total"] - t["total"][0]).max() / abs(t["total"][0])
     return (f"; its total energy (kinetic + strain + gravity) departs from its start value by at most "
-            f"{100 * drift:.2f} % (not a conservation check: the fluid and a moving clamp do work on it), "
+            f"{100 * drift:.2f} % (not a conservation check: the fluid, and any moving clamp, do work on it), "
             f"kinetic energy at most {t['kinetic'].max():.3g} J")
 
 
