@@ -80,22 +80,43 @@ PHYSICS = [
 ]
 
 
+def _nvvm_or_skip():
+    """Skip only when the CUDA compiler itself (NVVM) is missing; any other failure is a test failure."""
+    cuda = pytest.importorskip("numba.cuda")
+    try:
+        from numba.cuda.cudadrv import nvvm
+    except ImportError as exc:       # pragma: no cover - a numba without its CUDA driver module
+        pytest.skip(f"numba.cuda's NVVM bindings not importable: {exc}")
+    if not nvvm.is_available():
+        pytest.skip("CUDA toolkit (NVVM library) not found: PTX cannot be compiled on this machine")
+    return cuda
+
+
 @pytest.mark.parametrize("fn,nargs", PHYSICS, ids=[f.__name__ for f, _ in PHYSICS])
 @pytest.mark.parametrize("prec", ["float32", "float64"])
 def test_physics_compiles_for_cuda(fn, nargs, prec):
     """The same source compiles to PTX as a CUDA device function (no GPU needed)."""
-    cuda = pytest.importorskip("numba.cuda")
+    cuda = _nvvm_or_skip()
     from numba import float32, float64
 
     t = float32 if prec == "float32" else float64
-    try:
-        ptx, res = cuda.compile_ptx(fn, (t,) * nargs, device=True, cc=(8, 0))
-    except Exception as exc:   # no NVVM / CUDA toolkit on this machine
-        if "NVVM" in type(exc).__name__ or "nvvm" in str(exc).lower() or "cuda" in str(exc).lower():
-            pytest.skip(f"CUDA toolkit (NVVM) not available: {exc}")
-        raise
+    ptx, res = cuda.compile_ptx(fn, (t,) * nargs, device=True, cc=(8, 0))
     assert ".visible .func" in ptx
     assert ("f32" in ptx) if prec == "float32" else ("f64" in ptx)
+
+
+def test_ptx_compile_reports_a_typing_error():
+    """A device function with a typing error fails to compile to PTX: the compile check above
+    would catch a real error in a physics function instead of skipping it."""
+    cuda = _nvvm_or_skip()
+    from numba import float64
+    from numba.core.errors import TypingError
+
+    def broken(x):
+        return x.no_such_attribute + 1.0
+
+    with pytest.raises(TypingError):
+        cuda.compile_ptx(broken, (float64,), device=True, cc=(8, 0))
 
 
 def test_pair_loop_forms_match_the_full_terms():
