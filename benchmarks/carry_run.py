@@ -11,7 +11,8 @@ hold every snapshot of the leg). The other snapshots stay behind. The resumed ru
 steps as an uninterrupted one (tests/unit/io/test_resume.py).
 
 The rolling tanks of docs/validation.md need 5 to 16 hours of this 2-core machine, more than one
-working session: their legs travel in benchmarks/carried/<case>/.
+working session: their legs travelled this way. DEST is any storage outside the repository
+(checkpoints and run folders never go into git; .gitignore keeps benchmarks/carried/ out).
 """
 from __future__ import annotations
 
