@@ -11,10 +11,12 @@ import math
 import numpy as np
 
 from . import shapes
-from .lattice import Canvas, Lattice, cell_of
+from .lattice import Canvas, DrawError, Lattice, cell_of, check_count
 
 DRAW_MODES = ("full", "solid", "face", "wire")
 FILL_MODES = ("void", "border", "fluid", "bound")
+#: repetitions of one <runlist>: a bound so that a typo cannot keep the generator busy for ever
+MAX_RUNLIST_TIMES = 100_000
 
 #: commands that only concern shape output (VTK of the geometry) or debugging: accepted, no points
 SHAPE_ONLY = {
@@ -96,7 +98,10 @@ class Drawer:
                     self.r.check_attrs(cmd, SHAPE_ONLY[cmd.tag])
                     continue
                 raise self.r.error(cmd, "unknown or unsupported drawing command", sorted(self.known()))
-            handler(cmd)
+            try:
+                handler(cmd)
+            except DrawError as exc:       # raised below the reader: give it this command's line
+                raise self.r.error(cmd, str(exc)) from None
         self.depth -= 1
 
     @classmethod
@@ -221,7 +226,11 @@ class Drawer:
 
     def tf(self, pts):
         pts = np.asarray(pts, float).reshape(-1, 3)
-        return pts @ self.st.matrix[:3, :3].T + self.st.matrix[:3, 3]
+        with np.errstate(over="ignore", invalid="ignore"):
+            out = pts @ self.st.matrix[:3, :3].T + self.st.matrix[:3, 3]
+        if not np.isfinite(out).all():
+            raise DrawError("the transformed coordinates overflow (check <move>, <scale> and the points)")
+        return out
 
     def aligned(self):
         """True when the matrix only translates and scales (boxes stay lattice-aligned)."""
@@ -235,7 +244,7 @@ class Drawer:
         name = r.str_(el, "name", required=True)
         if name not in self.lists:
             raise r.error(el, f"undefined list {name!r}", sorted(self.lists) or ["(no lists defined)"])
-        for _ in range(r.int_(el, "times", 1)):
+        for _ in range(r.int_(el, "times", 1, low=0, high=MAX_RUNLIST_TIMES)):
             self.run_list(self.lists[name])
 
     # -- helpers ---------------------------------------------------------------------------
@@ -585,8 +594,10 @@ class Drawer:
         shape = tuple(int(x) for x in (hi - lo + 1)[::-1])   # (z, y, x)
         if min(shape) <= 0:
             raise r.error(el, "the fill box is outside the domain")
-        if np.prod(shape) > 400_000_000:
-            raise r.error(el, "the fill box is too large for this machine (over 4e8 lattice points)")
+        if math.prod(shape) > 400_000_000:
+            raise r.error(el, f"the fill box holds {math.prod(shape):.4g} lattice points: too many to flood-fill "
+                              "(the limit is 4e8); use a coarser dp or a smaller <fillbox>")
+        check_count(math.prod(shape), "the fill box")
         sub = lat.block_cells(lo, hi)
         lab = self.canvas.label_of(sub).reshape(shape)
         occ_free = np.isin(sub, self.canvas.occupied_cells()).reshape(shape) & (lab < 0)

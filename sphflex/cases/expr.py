@@ -243,5 +243,15 @@ class _Parser:
 
 
 def evaluate(text: str, variables: dict) -> float:
-    """Evaluate ``text`` (without its leading ``#``) with ``variables``; raise :class:`ExprError`."""
-    return _Parser(text, variables).parse()
+    """Evaluate ``text`` (without its leading ``#``) with ``variables``; raise :class:`ExprError`.
+
+    The result is finite: an overflow anywhere in the expression (``10^400``, ``1e300*1e300``)
+    or a ``nan`` is an error, not a value.
+    """
+    try:
+        v = _Parser(text, variables).parse()
+    except (OverflowError, ZeroDivisionError) as exc:
+        raise ExprError(str(exc)) from None
+    if not math.isfinite(v):
+        raise ExprError(f"the result {v} is not a finite number")
+    return v

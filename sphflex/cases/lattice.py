@@ -15,12 +15,58 @@ Conventions (read off DualSPHysics GenCase v5.0 output, see ``docs/gencase-conve
 """
 from __future__ import annotations
 
+import math
+import os
+
 import numpy as np
 
 #: free-drawn and lattice points closer than this many dp replace each other (GenCase: 0.744-0.762)
 FREE_CONFLICT = 0.75
 #: tolerance (in lattice units) for rounding coordinates that are meant to be on a cell boundary
 EPS = 1e-9
+#: the most points one case may hold, whatever the memory (int32 counts downstream, 2e9 as GenCase)
+MAX_POINTS = 2_000_000_000
+#: bytes of memory per generated point: cells, labels, positions and their sorted copies (peak of
+#: ``load_case`` under tracemalloc: 157-170 B per particle on dambreak2d at dp 0.002, hydrostatic_plate
+#: and rollingtank_deep; 200 leaves a margin)
+BYTES_PER_POINT = 200
+#: lattice coordinates beyond this are clipped before casting to int64 (they lie far off any domain)
+_COORD_CLIP = float(2 ** 62)
+
+
+class DrawError(ValueError):
+    """A drawing step cannot be carried out (too many points, coordinates out of range).
+
+    Raised below the reader; :class:`~sphflex.cases.commands.Drawer` adds the file, line and
+    element of the command that asked for it.
+    """
+
+
+def memory_bytes() -> int | None:
+    """Physical memory of this machine in bytes (``None`` where the system does not say)."""
+    try:
+        return int(os.sysconf("SC_PAGE_SIZE")) * int(os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def max_points() -> int:
+    """The most lattice points a case may generate here: :data:`MAX_POINTS`, or fewer where
+    :data:`BYTES_PER_POINT` times that exceeds this machine's memory."""
+    mem = memory_bytes()
+    return MAX_POINTS if mem is None else max(min(MAX_POINTS, mem // BYTES_PER_POINT), 1)
+
+
+def check_count(count, what: str) -> None:
+    """Refuse ``count`` points before anything of that size is allocated."""
+    limit = max_points()
+    if not count <= limit:
+        mem = memory_bytes()
+        why = (f"{limit:.3g} points at {BYTES_PER_POINT} bytes each fit in this machine's "
+               f"{mem / 2 ** 30:.0f} GiB" if mem is not None and limit < MAX_POINTS
+               else f"the limit is {MAX_POINTS:.0e} points")
+        raise DrawError(f"{what} would hold {float(count):.4g} lattice points: too many ({why}); "
+                        "use a coarser dp or a smaller shape")
 
 
 def cell_of(r):
@@ -30,7 +76,8 @@ def cell_of(r):
     arithmetic (of those tried: float32, other orders, tolerances, half-even) that reproduces
     GenCase on all reference cases, including its float-noise ties.
     """
-    return np.floor(np.asarray(r, dtype=np.float64) + 0.5).astype(np.int64)
+    r = np.clip(np.asarray(r, dtype=np.float64), -_COORD_CLIP, _COORD_CLIP)
+    return np.floor(r + 0.5).astype(np.int64)
 
 
 def axis_count(span_dp: float) -> int:
@@ -98,6 +145,7 @@ class Lattice:
         hi = np.asarray(hi, dtype=np.int64)
         if np.any(hi < lo):
             return np.empty(0, dtype=np.int64)
+        check_count(math.prod(int(h - l + 1) for l, h in zip(lo, hi)), "the shape")
         ax = [np.arange(lo[a], hi[a] + 1, dtype=np.int64) for a in range(3)]
         # z slowest, x fastest: the result is sorted
         lin = (ax[0][None, None, :]
@@ -137,6 +185,7 @@ class Canvas:
         if label is None:
             self.cells, self.labels = old_c, old_l
             return
+        check_count(old_c.size + cells.size + self.free_lab.size, "the case")
         allc = np.concatenate([old_c, cells])
         alll = np.concatenate([old_l, np.full(cells.size, label, dtype=np.int32)])
         order = np.argsort(allc, kind="stable")
@@ -177,6 +226,7 @@ class Canvas:
             self._drop_free_near(pos)
         if label is None:
             return
+        check_count(self.cells.size + self.free_lab.size + len(pos), "the case")
         self.free_pos = np.concatenate([self.free_pos, pos])
         self.free_lab = np.concatenate([self.free_lab, np.full(len(pos), label, dtype=np.int32)])
 

@@ -107,9 +107,7 @@ def load_case(path: str, dp: float | None = None, variables=None) -> Case:
         for el in r.children(pre, {"newvarcte", "newvar", "setvar"}):
             getattr(tmp, "cmd_" + el.tag)(el)
     definition = _read_definition(r, gparts["definition"], dp)
-    lat = Lattice(definition.pointmin, definition.pointmax, definition.dp)
-    if lat.ncells > 2_000_000_000_000:
-        raise r.error(gparts["definition"], "the domain holds too many lattice points")
+    lat = _lattice(r, gparts["definition"], definition)
     drawer = Drawer(r, lat, mkconfig, drawer_vars)
     canvas = drawer.run_commands(gparts["commands"])
     unknown = sorted(set(overrides) - set(r.variables))
@@ -287,8 +285,8 @@ def _read_definition(r: Reader, el, dp_override):
     dp = r.num(el, "dp", required=True)
     if dp_override is not None:
         dp = float(dp_override)
-    if not dp > 0:
-        raise r.error(el, f"dp must be positive, got {dp}")
+    if not (dp > 0 and math.isfinite(dp)):
+        raise r.error(el, f"dp must be a positive number, got {dp}" + (" (from --dp)" if dp_override is not None else ""))
     r.variables["Dp"] = dp
     for tag in ("pointmin", "pointmax"):
         if tag not in kids:
@@ -305,6 +303,26 @@ def _read_definition(r: Reader, el, dp_override):
         r.variables[f"PosMin_{ax}"] = pmin[a]
         r.variables[f"PosMax_{ax}"] = pmax[a]
     return Definition(dp=dp, pointref=pref, pointmin=pmin, pointmax=pmax)
+
+
+#: lattice points of pointmin..pointmax a case may span (drawn points are limited separately, by memory)
+MAX_LATTICE = 2_000_000_000_000
+
+
+def _lattice(r: Reader, el, d: Definition) -> Lattice:
+    """The lattice of ``<definition>``, refused before any array exists when it is too large."""
+    spans = [(hi - lo) / d.dp for lo, hi in zip(d.pointmin, d.pointmax)]
+    count = 1.0
+    for a, sp in enumerate(spans):
+        if not (math.isfinite(sp) and sp < 1e15):
+            raise r.error(el, f"pointmin..pointmax spans {sp:.4g} dp along {'xyz'[a]}: too many lattice points "
+                              "(use a coarser dp or a smaller domain)")
+        if not (d.pointmin[1] == d.pointmax[1] and a == 1):
+            count *= max(math.floor(sp), 1)
+    if count > MAX_LATTICE:
+        raise r.error(el, f"pointmin..pointmax holds {count:.4g} lattice points at dp = {d.dp:g}: more than "
+                          f"{MAX_LATTICE:.0e} (use a coarser dp or a smaller domain)")
+    return Lattice(d.pointmin, d.pointmax, d.dp)
 
 
 def _read_floatings(r: Reader, el):

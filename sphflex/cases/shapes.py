@@ -14,9 +14,11 @@ Inclusion rules (see ``docs/gencase-conventions.md``):
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from .lattice import EPS, Lattice, cell_of
+from .lattice import EPS, Lattice, cell_of, check_count
 
 FACES = ("bottom", "top", "left", "right", "front", "back")
 # face -> (axis, side) with side 0 = the lower limit, 1 = the upper limit
@@ -119,6 +121,8 @@ def _chunked(lat, lo_pos, hi_pos, keep_fn, chunk=4_000_000):
         return _empty()
     nz = hi[2] - lo[2] + 1
     per_z = max(int((hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1)), 1)
+    # chunking bounds the memory, not the time: refuse a bounding box no machine would finish
+    check_count(per_z * int(nz), "the shape's bounding box")
     step = max(chunk // per_z, 1)
     out = []
     for z0 in range(int(lo[2]), int(lo[2] + nz), step):
@@ -202,6 +206,8 @@ def cylinder_free(lat: Lattice, p1, p2, radius: float):
     e1 = ref - (ref @ u) * u
     e1 /= np.linalg.norm(e1)
     e2 = np.cross(e1, u)
+    nlayer = 1 if lat.dim == 2 else math.floor(length / dp + EPS) + 1
+    check_count(math.pi * (radius / dp + 1) ** 2 * nlayer, "the free-drawn cylinder")
     nring = int(np.floor(radius / dp + EPS))
     disk = [np.zeros((1, 2))]
     for k in range(1, nring + 1):
@@ -232,6 +238,10 @@ def polygon_samples(vertices, step: float):
     v = np.asarray(vertices, float)
     out = [v]
     m = len(v)
+    # samples of the fan triangles and edges, counted before they are made
+    edge = np.linalg.norm(v - v[0], axis=1) / step
+    check_count(sum((edge[i] + 2) * (edge[i + 1] + 2) for i in range(1, m - 1))
+                + np.linalg.norm(np.roll(v, -1, axis=0) - v, axis=1).sum() / step + m, "the polygon")
     for i in range(m):
         a, b = v[i], v[(i + 1) % m]
         n = max(int(np.ceil(np.linalg.norm(b - a) / step)), 1)

@@ -10,6 +10,7 @@ value its type and every mistake a message with file, line and element:
 """
 from __future__ import annotations
 
+import math
 import os
 
 from lxml import etree
@@ -18,6 +19,8 @@ from ..errors import CaseError, Where
 from .expr import ExprError, evaluate
 
 COMMENT_ATTRS = frozenset({"comment", "units_comment"})
+#: integers a case gives (mk numbers, counts) are stored as int32 downstream
+INT32_MAX = 2 ** 31 - 1
 
 
 def parse_file(path: str):
@@ -104,24 +107,35 @@ class Reader:
         return self.value(el, raw, f"attribute {name!r}")
 
     def value(self, el, raw, what):
+        """A finite float: a literal, ``true``/``false`` or a ``#expression``."""
         text = raw.strip()
         if text.startswith("#"):
-            return self.expr(el, text[1:], what)
-        low = text.lower()
-        if low in ("true", "false"):
-            return 1.0 if low == "true" else 0.0
-        try:
-            return float(text)
-        except ValueError:
-            raise self.error(el, f"{what} = {raw!r} is not a number (write '#{text}' for an expression)") from None
+            v = self.expr(el, text[1:], what)
+        else:
+            low = text.lower()
+            if low in ("true", "false"):
+                return 1.0 if low == "true" else 0.0
+            try:
+                v = float(text)
+            except ValueError:
+                hint = " (an empty value)" if not text else f" (write '#{text}' for an expression)"
+                raise self.error(el, f"{what} = {raw!r} is not a number{hint}") from None
+        if not math.isfinite(v):
+            raise self.error(el, f"{what} = {raw!r} is not a finite number")
+        return v
 
-    def int_(self, el, name, default=None, required=None, choices=None):
+    def int_(self, el, name, default=None, required=None, choices=None, low=None, high=None):
+        """An integer attribute; ``low``/``high`` (inclusive) bound it, and it always fits an int32."""
         v = self.num(el, name, default, required)
         if v is None:
             return None
         if float(v) != int(v):
             raise self.error(el, f"attribute {name!r} must be an integer, got {v!r}")
         v = int(v)
+        lo = -INT32_MAX if low is None else low
+        hi = INT32_MAX if high is None else high
+        if choices is None and not lo <= v <= hi:
+            raise self.error(el, f"attribute {name!r} = {v} is out of range {lo}..{hi}")
         if choices is not None and v not in choices:
             raise self.error(el, f"attribute {name!r} = {v} is not a valid choice", choices)
         return v
@@ -168,12 +182,15 @@ class Reader:
                 continue
             s = v.strip()
             if s.startswith("#"):
-                attrs[k] = self.expr(el, s[1:], f"attribute {k!r}")
+                attrs[k] = self.value(el, s, f"attribute {k!r}")
             else:
                 try:
                     attrs[k] = float(s)
                 except ValueError:
                     attrs[k] = s
+                    continue
+                if not math.isfinite(attrs[k]):
+                    raise self.error(el, f"attribute {k!r} = {v!r} is not a finite number")
         node = {"tag": el.tag, "line": el.sourceline, "attrs": attrs,
                 "children": [self.raw_tree(c) for c in self.children(el)]}
         txt = self.text(el)
