@@ -6,16 +6,32 @@ unexpected internal errors.
 """
 from __future__ import annotations
 
+import errno
 import functools
 import os
+import shlex
 import sys
 
 import click
 
 from . import __version__
-from .errors import EXIT_INPUT, SphflexError
+from .errors import EXIT_INPUT, CaseError, OutputError, SphflexError
 
 EXIT_INTERNAL = 70
+#: system errors that are about the machine (a full or read-only disk, a path under a file),
+#: not a bug in sphflex: reported in one line like a SphflexError
+ENVIRONMENT_ERRNOS = {errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES, errno.ENOTDIR}
+
+
+def _silence_stdout():
+    """Point stdout at /dev/null after its reader went away (``sphflex run ... | head``), so that
+    later output, and Python's flush at exit, do not fail."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError):       # no real file descriptor (an embedding application)
+        pass
 
 
 def _guard(fn):
@@ -29,6 +45,15 @@ def _guard(fn):
         except KeyboardInterrupt:
             click.echo("sphflex: interrupted", err=True)
             sys.exit(130)
+        except BrokenPipeError:     # the reader of stdout went away (``| head``): not an error
+            _silence_stdout()
+            sys.exit(0)
+        except OSError as exc:
+            if exc.errno not in ENVIRONMENT_ERRNOS or os.environ.get("SPHFLEX_DEBUG"):
+                raise
+            where = f"{exc.filename}: " if isinstance(exc.filename, str) else ""
+            click.echo(f"sphflex: error: {where}{os.strerror(exc.errno)}", err=True)
+            sys.exit(EXIT_INPUT)
         except click.exceptions.Exit:
             raise
         except (click.ClickException, click.Abort):
@@ -67,8 +92,12 @@ def gencase(case, outdir, dp, variables, no_vtk):
 
     from .gencase import generate, summary_table
 
+    from .io.atomic import output_errors, writable_dir
+
+    writable_dir(outdir)
     t0 = time.perf_counter()
-    c, files = generate(case, outdir, dp=dp, variables=list(variables), vtk=not no_vtk)
+    with output_errors(outdir):
+        c, files = generate(case, outdir, dp=dp, variables=list(variables), vtk=not no_vtk)
     click.echo(summary_table(c))
     click.echo("")
     for f in files:
@@ -114,12 +143,19 @@ def _default_out(case):
 @var_opt
 @click.option("--overwrite", is_flag=True, help="replace an existing, non-empty run directory")
 @click.option("--no-vtk", is_flag=True, help="write no VTK snapshots (HDF5 only)")
+@click.option("--vtk-every", type=int, default=1, show_default=True, metavar="N",
+              help="a VTK file for every Nth output only (parts 0, N, 2N, ...); HDF5 for every output")
+@click.option("--vtk-only", "vtk_only", multiple=True, metavar="fluid|bound|structure|mk=LIST",
+              help="VTK files of only these particles (PartVTK -onlytype/-onlymk); repeat for a union")
+@click.option("--compress", type=click.Choice(["gzip", "lzf", "none"]), default="gzip", show_default=True,
+              help="compression of the HDF5 snapshots (read back by post and --resume either way)")
 @click.option("--substeps", type=int, default=None,
               help="structure sub-steps per fluid step (replaces FlexStrucSubsteps: 1 one rate, N at most N, 0 auto)")
 @click.option("--resume", is_flag=True,
               help="continue the run in --out from its last output (restart.h5), e.g. with a larger --tmax")
 @_guard
-def run(case, out, tmax, tout, threads, backend, precision, dp, variables, overwrite, no_vtk, substeps, resume):
+def run(case, out, tmax, tout, threads, backend, precision, dp, variables, overwrite, no_vtk, vtk_every, vtk_only,
+        compress, substeps, resume):
     """Run CASE (a *_Def.xml, or a gencase .h5) and write a run directory.
 
     The run directory holds run.log, summary.csv, run.json, vtk/ (.vtp + .pvd) and hdf5/
@@ -129,16 +165,79 @@ def run(case, out, tmax, tout, threads, backend, precision, dp, variables, overw
     After every output the run writes a checkpoint (restart.h5): `--resume` continues an
     interrupted or finished run from it, taking the same steps as one uninterrupted run.
     """
-    from .runner import open_case
+    from .runner import check_times, open_case
     from .runner import run as run_case
 
+    check_times(tmax, tout)     # before the particles are generated
     c = open_case(case, dp=dp, variables=list(variables))
     out = out or _default_out(case)
     _terminate_as_interrupt()
     progress = _progress_bar() if sys.stderr.isatty() else None
-    run_case(c, out, tmax=tmax, tout=tout, threads=threads, precision=precision, backend=backend,
-             overwrite=overwrite, vtk=not no_vtk, echo=_echo_clear, progress=progress, substeps=substeps,
-             resume=resume)
+    again = _resume_command(case, out, dp=dp, variables=variables, tmax=tmax, tout=tout, precision=precision,
+                            substeps=substeps, no_vtk=no_vtk, vtk_every=vtk_every, vtk_only=vtk_only,
+                            compress=compress)
+    try:
+        run_case(c, out, tmax=tmax, tout=tout, threads=threads, precision=precision, backend=backend,
+                 overwrite=overwrite, vtk=not no_vtk, echo=_PipeEcho(), progress=progress, substeps=substeps,
+                 resume=resume, vtk_every=vtk_every, vtk_only=vtk_only, compress=compress)
+    except KeyboardInterrupt:
+        click.echo(f"sphflex: interrupted; {_continue_hint(out, again)}", err=True)
+        sys.exit(130)
+    except OutputError as exc:
+        if not os.path.isdir(out):
+            raise
+        raise OutputError(f"{exc}; {_continue_hint(out, again, 'after freeing space or fixing the folder, ')}") \
+            from None
+
+
+def _resume_command(case, out, dp=None, variables=(), tmax=None, tout=None, precision="float64", substeps=None,
+                    no_vtk=False, vtk_every=1, vtk_only=(), compress="gzip"):
+    """The command that continues the run in ``out``: the options that decide the case (its
+    fingerprint), the precision, the end time and how the output is written."""
+    words = ["sphflex", "run", case, "--out", out, "--resume"]
+    if dp is not None:
+        words += ["--dp", repr(dp)]         # repr: the same float, so the same particles
+    for v in variables or ():
+        words += ["--var", v]
+    for name, v in (("--tmax", tmax), ("--tout", tout), ("--substeps", substeps)):
+        if v is not None:
+            words += [name, repr(v)]
+    if precision != "float64":
+        words += ["--precision", precision]
+    if no_vtk:
+        words.append("--no-vtk")
+    if vtk_every != 1:
+        words += ["--vtk-every", str(vtk_every)]
+    for t in vtk_only or ():
+        words += ["--vtk-only", t]
+    if compress != "gzip":
+        words += ["--compress", compress]
+    return " ".join(shlex.quote(w) for w in words)
+
+
+def _continue_hint(out, command, before=""):
+    from .io.checkpoint import NAME
+
+    if os.path.exists(os.path.join(out, NAME)):
+        return f"{before}resume with: {command}"
+    return f"no output was written yet; {before}start again with --overwrite"
+
+
+class _PipeEcho:
+    """Echo the run's lines to stdout until its reader goes away (``sphflex run ... | head``):
+    then the run goes on silently, writing its run directory and log."""
+
+    def __init__(self):
+        self.open = True
+
+    def __call__(self, text):
+        if not self.open:
+            return
+        try:
+            _echo_clear(text)
+        except BrokenPipeError:
+            self.open = False
+            _silence_stdout()
 
 
 def _terminate_as_interrupt():
@@ -193,14 +292,23 @@ def post():
               help="comma-separated: press, vel, rho")
 @click.option("--out", "out", type=click.Path(dir_okay=False), default=None,
               help="CSV file to write (default: RUN_DIR/measure.csv)")
+@click.option("--max-distance", type=float, default=None, metavar="D",
+              help="accept points up to D [m] outside the simulation domain (default: 2h)")
+@click.option("--dry-value", default="0", show_default=True, metavar="VALUE",
+              help="value where no fluid is within reach (MeasureTool's -kcdummy); 'nan' to tell them apart")
 @_guard
-def measure(run_dir, points_file, points, variables, out):
+def measure(run_dir, points_file, points, variables, out, max_distance, dry_value):
     """Interpolate fluid quantities at points for every snapshot of RUN_DIR (one CSV row per time)."""
     from .post.measure import measure_run, parse_points
 
+    try:
+        dry = float(dry_value)
+    except ValueError:
+        raise CaseError(f"--dry-value {dry_value!r}: expected a number or nan") from None
     pts = parse_points(points_file, points)
     path, n = measure_run(run_dir, pts, [v.strip() for v in variables.split(",") if v.strip()],
-                          out or os.path.join(run_dir, "measure.csv"))
+                          out or os.path.join(run_dir, "measure.csv"), max_distance=max_distance, dry_value=dry,
+                          warn=lambda text: click.echo(f"sphflex: warning: {text}", err=True))
     click.echo(f"wrote {path}: {n} times x {len(pts)} points")
 
 
@@ -210,14 +318,17 @@ def measure(run_dir, points_file, points, variables, out):
 @click.option("--mk", type=int, default=None, help="only particles of this mk (default: the structure particles)")
 @click.option("--out", "out", type=click.Path(dir_okay=False), default=None,
               help="CSV file (default: RUN_DIR/track.csv)")
+@click.option("--max-distance", type=float, default=None, metavar="D",
+              help="farthest the particle may be from --point [m] (default: 2h)")
 @_guard
-def track(run_dir, point, mk, out):
+def track(run_dir, point, mk, out, max_distance):
     """Follow the particle nearest to --point at t = 0: position and displacement per snapshot."""
     from .post.measure import parse_points
     from .post.track import track_run
 
     pt = parse_points(None, [point])[0]
-    path, pid, rows = track_run(run_dir, pt, mk=mk, out_path=out or os.path.join(run_dir, "track.csv"))
+    path, pid, rows = track_run(run_dir, pt, mk=mk, out_path=out or os.path.join(run_dir, "track.csv"),
+                                max_distance=max_distance)
     click.echo(f"wrote {path}: particle id {pid}, {len(rows)} times")
 
 

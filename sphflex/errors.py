@@ -55,6 +55,13 @@ class CaseError(SphflexError):
         return f"{loc}: {text}" if loc else text
 
 
+class OutputError(SphflexError):
+    """An output file or folder that cannot be written: no permission, a read-only file system,
+    a path under a regular file, a full disk or an exceeded quota. The message names the path."""
+
+    exit_code = EXIT_INPUT
+
+
 class RunUnstable(SphflexError):
     """A simulation stopped because its state became invalid."""
 

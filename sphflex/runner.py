@@ -13,7 +13,7 @@ import numpy as np
 from . import __version__
 from .cases import load_case
 from .cases.model import Case, ParticleSet
-from .errors import CaseError, RunUnstable, Where
+from .errors import CaseError, RunUnstable, SphflexError, Where
 
 
 def open_case(path, dp=None, variables=None) -> Case:
@@ -58,12 +58,33 @@ def _hms(seconds):
     return f"{s // 3600:02d}:{s % 3600 // 60:02d}:{s % 60:02d}"
 
 
+def check_times(tmax=None, tout=None):
+    """Refuse a ``--tmax`` or ``--tout`` that is not a positive number of seconds."""
+    for name, v in (("--tmax", tmax), ("--tout", tout)):
+        if v is not None and not float(v) > 0:      # also NaN
+            raise CaseError(f"{name} must be positive, got {v:g}")
+
+
+def finished_time(out_dir):
+    """The simulated time of the checkpoint in ``out_dir`` (None if it has none)."""
+    import h5py
+
+    from .io import checkpoint
+
+    try:
+        with h5py.File(os.path.join(out_dir, checkpoint.NAME), "r") as f:
+            return float(f.attrs["time"])
+    except (OSError, KeyError):
+        return None
+
+
 PART_HEADER = (f"{'Part':>5} {'Time [s]':>11} {'Steps':>9} {'Particles':>10} {'Excluded':>9} "
                f"{'dt min..max [s]':>21} {'wall/sim-s':>11} {'ETA':>9}")
 
 
 def run(case, out_dir, tmax=None, tout=None, threads=None, precision="float64", backend="cpu",
-        overwrite=False, vtk=True, hdf5=True, echo=print, progress=None, substeps=None, resume=False):
+        overwrite=False, vtk=True, hdf5=True, echo=print, progress=None, substeps=None, resume=False,
+        vtk_every=1, vtk_only=None, compress="none"):
     """Run a case and write its run directory. Returns the run summary (also in run.json).
 
     ``resume`` continues the run in ``out_dir`` from its checkpoint (``restart.h5``, written
@@ -73,12 +94,18 @@ def run(case, out_dir, tmax=None, tout=None, threads=None, precision="float64", 
     ``substeps`` replaces the case's ``FlexStrucSubsteps`` (structure sub-steps per fluid step:
     1 one rate, N at most N, 0 as many as needed).
 
+    ``vtk_every``, ``vtk_only`` and ``compress`` choose which snapshots get a VTK file, which
+    particles it holds and the HDF5 snapshots' compression (:class:`~sphflex.io.runio.RunWriter`).
+
+    A resumed run that already reached ``tmax`` does nothing: it says so through ``echo`` and
+    returns the run's ``run.json`` content with ``"nothing_to_do": True``.
+
     Raises :class:`~sphflex.errors.RunUnstable` (after writing the offending state) when the
     simulation blows up.
     """
     from .gencase import check_text
     from .io import checkpoint
-    from .io.runio import RunWriter
+    from .io.runio import RunWriter, check_options, check_out_dir
     from .solver.backend import get_backend
 
     be = get_backend(backend)
@@ -89,18 +116,34 @@ def run(case, out_dir, tmax=None, tout=None, threads=None, precision="float64", 
 
         case = dataclasses.replace(case, parameters={**case.parameters, "FlexStrucSubsteps": int(substeps)})
     p = case.parameters
+    check_times(tmax, tout)
+    tmax_from = "--tmax" if tmax is not None else "TimeMax"
     tmax = float(tmax if tmax is not None else (p["TimeMax"] or 0.0))
     tout = float(tout if tout is not None else (p["TimeOut"] or tmax))
     if not tmax > 0:
-        raise CaseError("no simulated time: the case has no TimeMax; give --tmax", Where(file=case.source))
+        what = "has no TimeMax" if not p["TimeMax"] else f"has TimeMax {p['TimeMax']:g}"
+        raise CaseError(f"no simulated time: the case {what}; give --tmax", Where(file=case.source))
     if not tout > 0:
-        raise CaseError("TimeOut must be positive", Where(file=case.source))
+        raise CaseError(f"TimeOut must be positive, got {tout:g}; give --tout", Where(file=case.source))
     restart = os.path.join(out_dir, checkpoint.NAME)
     if resume and not os.path.exists(restart):
         raise CaseError(f"nothing to resume: {out_dir} has no {checkpoint.NAME} (written after every output "
                         "of a run)", Where(file=restart))
     if resume and overwrite:
         raise CaseError("--resume continues a run directory; --overwrite would clear it")
+    if resume:
+        t_done = finished_time(out_dir)
+        if t_done is not None and t_done >= tmax * (1.0 - 1e-9):
+            echo(f"nothing to do: the run in {out_dir} already reached t = {t_done:.6g} s ({tmax_from} "
+                 f"{tmax:g} s); give a larger --tmax to continue it")
+            try:
+                done = summary_json(os.path.join(out_dir, "run.json"))
+            except (OSError, ValueError):
+                done = {"time": t_done}
+            return {**done, "nothing_to_do": True}
+    # the output is checked before the (slow) simulation is built; nothing is written yet
+    check_out_dir(out_dir, overwrite, resume)
+    check_options(case, vtk_every, vtk_only, compress)
     fingerprint = checkpoint.case_fingerprint(case)
     t_start = time.perf_counter()
     sim = be.simulation(case, precision=precision, threads=threads)
@@ -109,13 +152,15 @@ def run(case, out_dir, tmax=None, tout=None, threads=None, precision="float64", 
 
     gauges = GaugeSystem(case, sim)
     probes = ProbeSystem(case, sim)
-    w = RunWriter(out_dir, case, overwrite=overwrite, vtk=vtk, hdf5=hdf5, append=resume)
+    w = RunWriter(out_dir, case, overwrite=overwrite, vtk=vtk, hdf5=hdf5, append=resume, vtk_every=vtk_every,
+                  vtk_only=vtk_only, compress=compress)
     info = {
         "sphflex": __version__, "case": case.name, "source": case.source, "backend": be.name,
         "precision": str(sim.dtype), "threads": sim.threads, "threading_layer": None,
         "git_revision": _git_revision(), "python": sys.version.split()[0], "platform": platform.platform(),
         "versions": _versions(), "tmax": tmax, "tout": tout, "particles": case.np,
         "scene": [o.name for o in sim.scene.operators], "status": "running",
+        "output": {"vtk": vtk, "vtk_every": int(vtk_every), "vtk_only": list(vtk_only or ()), "compress": compress},
     }
     if resume:
         part0, next_out0 = checkpoint.load(restart, sim, gauges, probes, w, fingerprint)
@@ -142,7 +187,7 @@ def run(case, out_dir, tmax=None, tout=None, threads=None, precision="float64", 
     t_loop = time.perf_counter()
     first_step_s = None
     step_times = []
-
+    after_first = None      # (wall, sim time) once the first (compiling) step is done
     def emit_part(k, t, suffix=""):
         arrays = sim.snapshot()
         w.part(k, t, sim.nstep, arrays, suffix=suffix)
@@ -152,7 +197,9 @@ def run(case, out_dir, tmax=None, tout=None, threads=None, precision="float64", 
             w.table(f"structure_mk{row.pop('mk')}.csv", row)
         now = time.perf_counter()
         wall = now - t_loop
-        per = wall / (t - t_leg) if t > t_leg else float("nan")      # this run's (leg's) rate
+        # this run's (leg's) rate, without the first step: it holds the compilation
+        per = ((now - after_first[0]) / (t - after_first[1]) if after_first is not None and t > after_first[1]
+               else float("nan"))
         dtr = f"{min(dts):.3e}..{max(dts):.3e}" if dts else "-"
         excl = sim.excluded["pos"] + sim.excluded["rho"]
         line = (f"{k:>5d} {t:>11.6f} {sim.nstep:>9d} {len(arrays['id']):>10d} {excl:>9d} {dtr:>21} "
@@ -182,12 +229,16 @@ def run(case, out_dir, tmax=None, tout=None, threads=None, precision="float64", 
             max_steps = 1 if gauges.every_step else probes.steps_to_next(sim.nstep)
             if first_step_s is None:
                 max_steps = 1       # the first call is one step: it holds the compilation, timed apart
+                echo("compiling kernels (or loading them from the cache) ...")
             ts = time.perf_counter()
             n, lo, hi = sim.advance(t_stop, max_steps)
             te = time.perf_counter() - ts
             if n:
                 if first_step_s is None:
                     first_step_s = te
+                    after_first = (time.perf_counter(), sim.time)
+                    echo(f"kernels ready in {te:.2f} s (first step: compilation or cache loading)")
+                    w.log(f"first step {te:.3f} s: compilation or cache loading, left out of wall/sim-s and ETA")
                 else:
                     step_times.append(te / n)
                 dts.extend((lo, hi))
@@ -219,9 +270,16 @@ def run(case, out_dir, tmax=None, tout=None, threads=None, precision="float64", 
             _finish(w, info, sim, t_start, t_loop, first_step_s, step_times, part)
         raise
     except BaseException as exc:
-        info.update(status="interrupted" if isinstance(exc, KeyboardInterrupt) else "failed", error=repr(exc))
-        w.log(f"STOPPED: {exc!r}")
-        _finish(w, info, sim, t_start, t_loop, first_step_s, step_times, part)
+        info.update(status="interrupted" if isinstance(exc, KeyboardInterrupt) else "failed",
+                    error=str(exc) if isinstance(exc, SphflexError) else repr(exc))
+        try:
+            w.log(f"STOPPED: {info['error']}")
+            ck = _checkpoint_part(restart)
+            w.log(f"{checkpoint.NAME} holds the state of part {ck}: continue with --resume" if ck is not None
+                  else f"no {checkpoint.NAME} was written: start again with --overwrite")
+            _finish(w, info, sim, t_start, t_loop, first_step_s, step_times, part)
+        except SphflexError:        # a full disk: what could be written is there, the first error counts
+            w.close()
         raise
     info["status"] = status
     summary = _finish(w, info, sim, t_start, t_loop, first_step_s, step_times, part)
@@ -247,19 +305,24 @@ def _finish(w, info, sim, t_start, t_loop, first_step_s, step_times, parts):
         total, steps = sim.substep_stats
         info["structure_substeps"] = {"setting": sim.substeps, "total": total,
                                       "mean": total / steps if steps else 0.0}
+    compile_s = max((first_step_s or 0.0) - med, 0.0)
     info["timings"] = {
-        "total_s": now - t_start, "loop_s": loop,
+        "total_s": now - t_start, "setup_s": t_loop - t_start, "loop_s": loop,
         "first_step_s": first_step_s,
-        "compile_s_estimate": max((first_step_s or 0.0) - med, 0.0),
+        # the first step less a typical step: compilation (a cold numba cache) or cache loading
+        "compile_s": compile_s,
+        "compile_s_estimate": compile_s,
         "median_step_s": med,
         "particle_steps_per_s": n * legsteps / loop if loop > 0 else 0.0,
-        "wall_per_sim_s": loop / (sim.time - info["t_leg_start"]) if sim.time > info["t_leg_start"] else None,
+        # without the first step's compilation, as the PART lines' wall/sim-s
+        "wall_per_sim_s": ((loop - (first_step_s or 0.0)) / (sim.time - info["t_leg_start"])
+                           if sim.time > info["t_leg_start"] else None),
         "sections_s": dict(sim.timers),
         "dt_min_clamped": sim.integrator.dt_min_hits,
     }
     w.log("")
     w.log(f"{info['status']}: {sim.nstep} steps, t = {sim.time:.6g} s, loop {loop:.3f} s, "
-          f"first step {first_step_s or 0:.3f} s (includes compilation or cache loading)")
+          f"first step {first_step_s or 0:.3f} s (includes compilation or cache loading: about {compile_s:.3f} s)")
     w.run_json(info)
     w.close()
     return info
@@ -277,6 +340,16 @@ def _versions():
         except Exception:  # pragma: no cover
             pass
     return out
+
+
+def _checkpoint_part(path):
+    import h5py
+
+    try:
+        with h5py.File(path, "r") as f:
+            return int(f.attrs["part"])
+    except (OSError, KeyError):
+        return None
 
 
 def summary_json(path):

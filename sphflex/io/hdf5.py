@@ -29,12 +29,24 @@ DTYPES = {"pos": np.float64, "vel": np.float64, "rho": np.float64, "mass": np.fl
           "mk": np.int32, "type": np.int8}
 
 
-def write_particles(path, case, arrays: dict, attrs: dict | None = None, include_case=True):
+#: ``--compress`` choices: h5py filter and its options (shuffle first: it groups the bytes of
+#: the floats, which gzip and lzf then find repeated)
+COMPRESSION = {"none": {}, "gzip": {"compression": "gzip", "compression_opts": 1, "shuffle": True},
+               "lzf": {"compression": "lzf", "shuffle": True}}
+
+
+def write_particles(path, case, arrays: dict, attrs: dict | None = None, include_case=True, compress="none"):
     """Write a particle file atomically.
 
     ``arrays`` holds at least the :data:`CORE` datasets; other entries become extra datasets.
+    ``compress``: a key of :data:`COMPRESSION`; h5py reads every choice back transparently.
     """
     c = case.constants
+    opts = COMPRESSION[compress or "none"]
+
+    def dataset(g, name, data):
+        g.create_dataset(name, data=data, **(opts if data.size > 1 else {}))
+
     with atomic_path(path) as tmp:
         with h5py.File(tmp, "w") as f:
             for k, v in (("dp", c.dp), ("h", c.h), ("b", c.b), ("cs0", c.cs0), ("rhop0", c.rhop0),
@@ -48,10 +60,10 @@ def write_particles(path, case, arrays: dict, attrs: dict | None = None, include
                 f.attrs[k] = v
             g = f.create_group("particles")
             for name in CORE:
-                g.create_dataset(name, data=np.asarray(arrays[name], dtype=DTYPES[name]))
+                dataset(g, name, np.asarray(arrays[name], dtype=DTYPES[name]))
             for name, v in arrays.items():
                 if name not in CORE:
-                    g.create_dataset(name, data=np.asarray(v))
+                    dataset(g, name, np.asarray(v))
             if include_case:
                 cg = f.create_group("case")
                 cg.create_dataset("xml", data=case.xml or "")

@@ -47,7 +47,22 @@ def write_vtp(path: str, pos, fields: dict):
         w.EncodeAppendedDataOff()
         w.SetCompressorTypeToNone()
         if not w.Write():
-            raise OSError(f"VTK could not write {path}")
+            raise _vtk_error(w.GetErrorCode(), path)
+
+
+def _vtk_error(code, path):
+    """The error of a failed VTK write: VTK reports an error code, not an exception."""
+    import errno
+
+    from vtkmodules.vtkCommonMisc import vtkErrorCode
+
+    from ..errors import OutputError
+
+    if code == vtkErrorCode.OutOfDiskSpaceError:
+        return OutputError(f"no space left on device writing {path}")
+    if code == vtkErrorCode.CannotOpenFileError:
+        return OutputError(f"cannot write to {path}: {os.strerror(errno.EACCES)}")
+    return OSError(f"VTK could not write {path} ({vtkErrorCode.GetStringFromErrorCode(code)})")
 
 
 def write_pvd(path: str, entries):

@@ -26,6 +26,13 @@ from .measure import snapshots
 HEADER = "time [s];fx [N];fy [N];fz [N];mx [N m];my [N m];mz [N m];particles"
 
 
+def header(dim):
+    """The CSV header: in 2-D the forces are per metre of depth (N/m, moments N m/m)."""
+    if dim == 3:
+        return HEADER
+    return "time [s];fx [N/m];fy [N/m];fz [N/m];mx [N m/m];my [N m/m];mz [N m/m];particles"
+
+
 def _case_of(h5):
     d = json.loads(h5["case"]["json"][()])
     return SimpleNamespace(constants=SimpleNamespace(**d["constants"]), parameters=d["parameters"],
@@ -66,6 +73,6 @@ def forces_run(run_dir, mk, out_path, center=None):
         else:
             F, M = np.zeros(3), np.zeros(3)
         rows.append((t, *F, *M, int(sel.sum())))
-    lines = [HEADER] + [";".join(f"{v:.10g}" for v in r[:-1]) + f";{r[-1]}" for r in rows]
+    lines = [header(c.dim)] + [";".join(f"{v:.10g}" for v in r[:-1]) + f";{r[-1]}" for r in rows]
     write_text(out_path, "\n".join(lines) + "\n")
     return out_path, rows

@@ -84,7 +84,7 @@ class Simulation:
     precision : "float64" (default) or "float32" (positions included)
     """
 
-    def __init__(self, case, precision="float64", threads=None, allow_unsupported=False, reach=1):
+    def __init__(self, case, precision="float64", threads=None, reach=1):
         from ._numba import set_threads
 
         self.case = case
@@ -92,7 +92,7 @@ class Simulation:
         self.dtype = np.dtype(precision)
         if self.dtype not in (np.float32, np.float64):
             raise ValueError("precision must be float32 or float64")
-        self.scene = Scene.from_case(case, allow_unsupported=allow_unsupported)
+        self.scene = Scene.from_case(case)
         c, p = case.constants, case.parameters
         self.rho0 = c.rhop0
         ps = case.particles
@@ -422,13 +422,16 @@ class Simulation:
     def step(self):
         """Advance one time step; returns dt. Raises :class:`RunUnstable` on NaN or blow-up."""
         t0 = time.perf_counter()
+        inner = self.timers["sort"] + self.timers["forces"] + self.timers.get("structure", 0.0)
         self.state_time = self.time
         dt = self.integrator.step()
         self.time += dt
         self.state_time = self.time
         self.nstep += 1
         self._checks()
-        self.timers["update"] += time.perf_counter() - t0
+        # "update" is the rest of the step: the sections timed inside it are not counted twice
+        inner = self.timers["sort"] + self.timers["forces"] + self.timers.get("structure", 0.0) - inner
+        self.timers["update"] += time.perf_counter() - t0 - inner
         return dt
 
     def _checks(self):
