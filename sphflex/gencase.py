@@ -1,13 +1,20 @@
-"""``sphflex gencase`` and ``sphflex check`` as plain functions (the CLI is a thin layer on top)."""
+"""``sphflex gencase`` and ``sphflex check`` as plain functions (the CLI is a thin layer on top).
+
+``sphflex check`` answers "would ``sphflex run`` take this case?": it prints the resolved case
+and, when the run would refuse it (:mod:`sphflex.cases.runnable`), ends with the same one-line
+error as the run, so the command exits 2.
+"""
 from __future__ import annotations
 
 import json
 import os
+import sys
 
 import numpy as np
 
 from .cases import load_case
 from .cases.model import TYPE_FLUID, TYPE_NAMES
+from .cases.runnable import run_notes, run_problems
 from .io.hdf5 import particle_arrays, write_particles
 from .io.vtk import write_vtp
 
@@ -95,6 +102,8 @@ def check_report(case) -> dict:
         "special": sorted(case.special),
         "variables": d["variables"],
         "effects": d["effects"],
+        "accepted_without_effect": run_notes(case),
+        "cannot_run": [str(e) for e in run_problems(case)],
     }
 
 
@@ -115,7 +124,8 @@ def bodies(case) -> dict:
     return out
 
 
-def check_text(case) -> str:
+def report_text(case) -> str:
+    """The resolved case as text (what ``sphflex check`` prints), including what a run refuses."""
     rep = check_report(case)
     lines = [summary_table(case), "", "Constants (resolved):"]
     for k, v in rep["constants"].items():
@@ -143,11 +153,38 @@ def check_text(case) -> str:
         lines.append(f"  {e['name']:<20} {detail}")
     if rep["special"]:
         lines += ["", "Other sections kept: " + ", ".join(rep["special"])]
+    if rep["accepted_without_effect"]:
+        lines += ["", "Accepted, without effect in sphflex:"] + [f"  {n}" for n in rep["accepted_without_effect"]]
+    if rep["cannot_run"]:
+        lines += ["", "sphflex run would refuse this case:"] + [f"  {m}" for m in rep["cannot_run"]]
     return "\n".join(lines)
 
 
-def check_json(case) -> str:
+def report_json(case) -> str:
+    """The resolved case as one JSON object (what ``sphflex check --json`` prints)."""
     return json.dumps(check_report(case), indent=1, default=lambda o: o.tolist() if isinstance(o, np.ndarray) else str(o))
+
+
+def _refuse_after(report: str, case) -> str:
+    """Return ``report``; when a run would refuse ``case``, write the report to stdout first and
+    raise the run's error (the command line then prints it as one line and exits 2)."""
+    problems = run_problems(case)
+    if problems:
+        sys.stdout.write(report + "\n")
+        sys.stdout.flush()
+        raise problems[0]
+    return report
+
+
+def check_text(case) -> str:
+    """:func:`report_text`, raising the run's :class:`~sphflex.errors.CaseError` (after printing
+    the report) when ``sphflex run`` would refuse the case."""
+    return _refuse_after(report_text(case), case)
+
+
+def check_json(case) -> str:
+    """:func:`report_json`, raising like :func:`check_text`."""
+    return _refuse_after(report_json(case), case)
 
 
 def type_name(code: int) -> str:

@@ -19,8 +19,8 @@ from .commands import Drawer
 from .lattice import Lattice
 from .model import (TYPE_FIXED, TYPE_FLOATING, TYPE_FLUID, TYPE_MOVING, TYPE_STRUCTURE, Block, Case,
                     Constants, Definition, Domain, FlexStrucBody, ParticleSet)
-from .parameters import PERIODIC_KEYS, SPECS, defaults
-from .xmlread import Reader, parse_file
+from .parameters import DOMAIN_FIXED_KEYS, PARAMETER_RANGES, PERIODIC_KEYS, SPECS, defaults
+from .xmlread import INT32_MAX, Reader, parse_file
 
 CASEDEF_CHILDREN = {"constantsdef", "mkconfig", "geometry", "initials", "floatings", "motion",
                     "normals", "properties"}
@@ -186,7 +186,7 @@ def load_case(path: str, dp: float | None = None, variables=None) -> Case:
     mass = np.where(fluid, massfluid, massbound).astype(np.float64)
     particles = ParticleSet(pos=pos, vel=vel, rho=rho, mass=mass, mk=labels.astype(np.int32), type=types)
 
-    params, given, domain_spec = _read_parameters(r, params_el)
+    params, given, domain_spec, param_lines = _read_parameters(r, params_el)
     domain = _resolve_domain(domain_spec, pos, dim, params)
     normals = r.raw_tree(parts["normals"]) if "normals" in parts else None
     if "properties" in parts:
@@ -196,7 +196,8 @@ def load_case(path: str, dp: float | None = None, variables=None) -> Case:
         definition=definition, mkconfig=mkconfig, parameters=params, parameters_given=tuple(given),
         domain=domain, blocks=tuple(blocks), motion=tuple(motions), flexstrucs=tuple(flexstrucs),
         initials=tuple(initials), floatings=tuple(floatings), special=special, normals=normals,
-        variables={k: v for k, v in r.variables.items()}, effects=(), xml=text, particles=particles)
+        variables={k: v for k, v in r.variables.items()}, effects=(), xml=text, particles=particles,
+        parameter_lines=param_lines)
     from .effects import scene_effects
 
     return _replace(case, effects=tuple(scene_effects(case)))
@@ -585,9 +586,10 @@ def _apply_initials(r, el, pos, labels, vel, rho, mkconfig, c, lat):
 def _read_parameters(r: Reader, el):
     params = defaults()
     given = []
+    lines = {}
     domain = {"posmin": (("default", 0.0, False),) * 3, "posmax": (("default", 0.0, False),) * 3}
     if el is None:
-        return params, given, domain
+        return params, given, domain, lines
     r.check_attrs(el)
     for ch in r.children(el, {"parameter", "simulationdomain"}):
         if ch.tag == "simulationdomain":
@@ -602,6 +604,11 @@ def _read_parameters(r: Reader, el):
             raise r.error(ch, f"unknown parameter key {key!r}", sorted(SPECS))
         if not r.bool_(ch, "active", True):
             continue
+        if key in DOMAIN_FIXED_KEYS:
+            # the domain is resolved here, so a limit sphflex would not apply must not pass silently
+            raise r.error(ch, f"parameter {key!r} (deprecated in DualSPHysics) is not supported by sphflex: give "
+                              "the domain limits in <parameters><simulationdomain><posmin x=... /><posmax ... />"
+                              "</simulationdomain> instead, and remove it")
         spec = SPECS[key]
         raw = ch.get("value")
         if raw is None:
@@ -614,16 +621,29 @@ def _read_parameters(r: Reader, el):
                 if v != int(v):
                     raise r.error(ch, f"parameter {key!r} must be an integer, got {raw!r}")
                 v = int(v)
+                if abs(v) > INT32_MAX:
+                    raise r.error(ch, f"parameter {key!r} = {v} is out of range")
             if spec.choices is not None and v not in spec.choices:
                 raise r.error(ch, f"parameter {key!r} = {v} is not a valid choice", spec.choices)
         if key in given:
             raise r.error(ch, f"parameter {key!r} is given more than once")
         params[key] = v
         given.append(key)
+        lines[key] = ch.sourceline
     for key in ("TimeMax", "TimeOut"):
         if params[key] is not None and params[key] <= 0:
-            raise CaseError(f"parameter {key} must be positive", Where(file=r.path, element="parameters"))
-    return params, given, domain
+            raise CaseError(f"parameter {key} must be positive",
+                            Where(file=r.path, line=lines.get(key), element="parameter"))
+    # numeric parameters with a physical range; the switches are checked by their choices
+    for key, (ok, why) in PARAMETER_RANGES.items():
+        if key in given and not ok(params[key]):
+            raise CaseError(f"parameter {key} = {params[key]!r} {why}",
+                            Where(file=r.path, line=lines.get(key), element="parameter"))
+    if params["RhopOutMin"] >= params["RhopOutMax"]:
+        key = "RhopOutMin" if "RhopOutMin" in given else "RhopOutMax"
+        raise CaseError(f"RhopOutMin = {params['RhopOutMin']:g} must be below RhopOutMax = {params['RhopOutMax']:g}",
+                        Where(file=r.path, line=lines.get(key), element="parameter"))
+    return params, given, domain, lines
 
 
 _DOM_RE = re.compile(r"^\s*default\s*(?:([+-])\s*([0-9.eE+-]+)\s*(%)?)?\s*$", re.IGNORECASE)

@@ -171,6 +171,8 @@ class Case:
     effects: tuple
     xml: str = ""
     particles: ParticleSet | None = field(default=None, compare=False, repr=False)
+    #: line of each ``<parameter key=...>`` given in the file, for messages (empty for old files)
+    parameter_lines: dict = field(default_factory=dict)
 
     # -- queries ---------------------------------------------------------------------------
     def block(self, mk: int) -> Block:

@@ -76,6 +76,82 @@ SPECS = {s.key: s for s in [
     _P("DomainFixedZmax", float, None, "(deprecated) fixed domain limit [m]"),
 ]}
 
+#: what sphflex does with each key: ``used`` (with where), ``refused`` (the run refuses it, see
+#: :mod:`sphflex.cases.runnable`; ``refused_changed``: only when given with another value than
+#: its default) or ``harmless`` (accepted because it cannot change a sphflex run; why)
+HANDLING = {
+    "SavePosDouble": ("harmless", "sphflex always writes positions in double precision (io/hdf5, io/vtk)"),
+    "Boundary": ("used", "1 DBC; 2 (mDBC) is refused by the run"),
+    "SlipMode": ("harmless", "read by mDBC only, which is refused; DualSPHysics ignores it with DBC"),
+    "NoPenetration": ("harmless", "read by mDBC only, which is refused; DualSPHysics ignores it with DBC"),
+    "StepAlgorithm": ("used", "solver/simulation.py, scene"),
+    "VerletSteps": ("used", "the Verlet scheme's Euler step interval"),
+    "Kernel": ("used", "solver and post"),
+    "ViscoTreatment": ("used", "solver/interactions.py"),
+    "Visco": ("used", "solver/interactions.py"),
+    "ViscoBoundFactor": ("used", "solver/interactions.py"),
+    "DensityDT": ("used", "scene effects"),
+    "DensityDTvalue": ("used", "solver/interactions.py"),
+    "Shifting": ("used", "0 only; shifting (1-4) is refused by the run"),
+    "ShiftCoef": ("harmless", "read only with Shifting > 0, which is refused"),
+    "ShiftTFS": ("harmless", "read only with Shifting > 0, which is refused"),
+    "ShiftAdvCoef": ("harmless", "read only with Shifting = 4, which is refused"),
+    "ShiftAdvALE": ("harmless", "read only with Shifting = 4, which is refused"),
+    "ShiftAdvNCPress": ("harmless", "read only with Shifting = 4, which is refused"),
+    "RigidAlgorithm": ("harmless", "acts on floating bodies only, which are refused"),
+    "FtPause": ("harmless", "acts on floating bodies only, which are refused"),
+    "FtIgnoreRadius": ("harmless", "acts on floating bodies with periodic boundaries only, both refused"),
+    "CoefDtMin": ("used", "the minimum dt"),
+    "DtIni": ("used", "the first dt"),
+    "DtMin": ("used", "the minimum dt"),
+    "DtFixed": ("used", "a fixed dt"),
+    "DtFixedFile": ("refused_changed", "dt from a file is not supported; use DtFixed"),
+    "FlexStrucSubsteps": ("used", "structure sub-steps (sphflex)"),
+    "DtAllParticles": ("used", "which velocities enter dt"),
+    "TimeMax": ("used", "runner"),
+    "TimeOut": ("used", "runner, gauges"),
+    "TimeOutExtra": ("refused_changed", "sphflex writes no extra motion/floating output files"),
+    "RhopOutMin": ("used", "particles below it are excluded"),
+    "RhopOutMax": ("used", "particles above it are excluded"),
+    "WrnPartsOut": ("harmless", "sphflex always reports the excluded particles in every output line"),
+    "MinFluidStop": ("used", "the run stops below this fluid fraction"),
+    "PartsOutMax": ("refused_changed", "deprecated in DualSPHysics; use MinFluidStop = 1 - PartsOutMax"),
+    "IncZ": ("used", "grows the domain in z+ (cases/loader.py)"),
+    **{k: ("refused", "periodic boundaries are not supported") for k in (
+        "XPeriodicIncY", "XPeriodicIncZ", "YPeriodicIncX", "YPeriodicIncZ", "ZPeriodicIncX", "ZPeriodicIncY",
+        "XYPeriodic", "XZPeriodic", "YZPeriodic")},
+    **{k: ("refused", "deprecated fixed domain; refused at load, give <simulationdomain> instead") for k in (
+        "DomainFixed", "DomainFixedXmin", "DomainFixedXmax", "DomainFixedYmin", "DomainFixedYmax",
+        "DomainFixedZmin", "DomainFixedZmax")},
+}
+
+DOMAIN_FIXED_KEYS = tuple(k for k in SPECS if k.startswith("DomainFixed"))
+
+
+def _at_least(lo):
+    return lambda v: v >= lo
+
+
+#: numeric keys with a physical range: (test, what the message says when it fails)
+PARAMETER_RANGES = {
+    "VerletSteps": (lambda v: 1 <= v <= 1_000_000, "must lie in 1..1000000"),
+    "Visco": (_at_least(0.0), "must not be negative"),
+    "ViscoBoundFactor": (_at_least(0.0), "must not be negative"),
+    "DensityDTvalue": (_at_least(0.0), "must not be negative"),
+    "CoefDtMin": (lambda v: v > 0, "must be positive"),
+    "DtIni": (_at_least(0.0), "must not be negative (0: automatic)"),
+    "DtMin": (_at_least(0.0), "must not be negative (0: automatic)"),
+    "DtFixed": (_at_least(0.0), "must not be negative (0: variable dt)"),
+    "FlexStrucSubsteps": (lambda v: 0 <= v <= 1_000_000, "must lie in 0..1000000 (0: automatic)"),
+    "TimeOutExtra": (_at_least(0.0), "must not be negative"),
+    "RhopOutMin": (_at_least(0.0), "must not be negative"),
+    "RhopOutMax": (lambda v: v > 0, "must be positive"),
+    "MinFluidStop": (lambda v: 0 <= v <= 1, "must lie in 0..1 (a fraction)"),
+    "PartsOutMax": (lambda v: 0 <= v <= 1, "must lie in 0..1 (a fraction)"),
+    "IncZ": (_at_least(0.0), "must not be negative"),
+    "FtPause": (_at_least(0.0), "must not be negative"),
+}
+
 PERIODIC_KEYS = ("XPeriodicIncY", "XPeriodicIncZ", "YPeriodicIncX", "YPeriodicIncZ",
                  "ZPeriodicIncX", "ZPeriodicIncY", "XYPeriodic", "XZPeriodic", "YZPeriodic")
 

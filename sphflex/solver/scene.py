@@ -2,13 +2,14 @@
 
 Nothing outside this list is built, compiled, allocated or called. The plan is printed by
 ``sphflex run`` at the start (and logged); effects sphflex cannot simulate yet are refused here
-with a clear message instead of being skipped silently.
+(by the rules of :mod:`sphflex.cases.runnable`, which ``sphflex check`` applies too) with a clear
+message instead of being skipped silently.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from ..errors import CaseError, Where
+from ..cases.runnable import check_runnable
 
 VISC_CODES = {"artificial": 1, "laminar+sps": 2, "laminar": 3}
 DDT_CODES = {"molteni": 1, "fourtakas": 2, "fourtakas_full": 3}
@@ -35,28 +36,12 @@ class Scene:
     operators: list = field(default_factory=list)
 
     @classmethod
-    def from_case(cls, case, allow_unsupported=False):
+    def from_case(cls, case):
+        """The operators ``case`` needs; a case sphflex cannot run is refused here with the same
+        message ``sphflex check`` gives (:func:`sphflex.cases.runnable.check_runnable`)."""
+        check_runnable(case)
         eff = {e["name"]: e for e in case.effects}
         p = case.parameters
-        where = Where(file=case.source, element="case")
-        unsupported = {
-            "floating": "floating bodies are not supported",
-            "inout": "inlet/outlet zones are not supported yet",
-            "shifting": "particle shifting is not supported yet",
-            "periodic": "periodic boundaries are not supported",
-        }
-        if not allow_unsupported:
-            for name, why in unsupported.items():
-                if name in eff:
-                    raise CaseError(f"cannot run this case: {why} (the case asks for '{name}')", where)
-            nested = [m for m in case.motion if m.parent is not None or m.ref < 0]
-            if nested:
-                raise CaseError("cannot run this case: hierarchical motion (<obj> groups inside <motion>) is not "
-                                "supported; give each <objreal> its own motion",
-                                Where(file=case.source, line=nested[0].line, element="obj"))
-            if "boundary" in eff and eff["boundary"]["method"] != "dbc":
-                raise CaseError("cannot run this case: only the dynamic boundary condition (Boundary=1, DBC) "
-                                "is implemented; mDBC (Boundary=2) is not", where)
         has_fluid = "fluid" in eff
         sc = cls(dim=case.dim, has_fluid=has_fluid,
                  has_bound=any(b.kind != "fluid" for b in case.blocks),
