@@ -16,14 +16,18 @@ import numpy as np
 from ..errors import CaseError, Where
 from . import motion as motion_mod
 from .commands import Drawer
+from .gauges import read_gauges
 from .lattice import Lattice
 from .model import (TYPE_FIXED, TYPE_FLOATING, TYPE_FLUID, TYPE_MOVING, TYPE_STRUCTURE, Block, Case,
                     Constants, Definition, Domain, FlexStrucBody, ParticleSet)
 from .parameters import DOMAIN_FIXED_KEYS, PARAMETER_RANGES, PERIODIC_KEYS, SPECS, defaults
+from .probes import read_probes
 from .xmlread import INT32_MAX, Reader, parse_file
 
 CASEDEF_CHILDREN = {"constantsdef", "mkconfig", "geometry", "initials", "floatings", "motion",
                     "normals", "properties"}
+#: ``<special>`` elements kept in ``Case.special``: gauges and probes are checked here (cases/gauges.py,
+#: cases/probes.py) and run; the others are refused by a run when they ask for anything (cases/runnable.py)
 SPECIAL_KEPT = {"inout", "initialize", "gauges", "savedt", "damping", "outputparts", "timeout",
                 "shifting", "probes"}
 SPECIAL_CHILDREN = {"flexstrucs"} | SPECIAL_KEPT
@@ -129,11 +133,17 @@ def load_case(path: str, dp: float | None = None, variables=None) -> Case:
         special_el, params_el = ex.get("special"), ex.get("parameters")
     flex_el = None
     special = {}
+    checked_later = []     # gauges and probes: checked once the particles exist
     if special_el is not None:
         r.check_attrs(special_el)
         for el in r.children(special_el, SPECIAL_CHILDREN):
             if el.tag == "flexstrucs":
+                if flex_el is not None:
+                    raise r.error(el, "<flexstrucs> is given more than once")
                 flex_el = el
+            elif el.tag in ("gauges", "probes"):
+                special.setdefault(el.tag, [])
+                checked_later.append(el)
             else:
                 special.setdefault(el.tag, []).append(r.raw_tree(el))
     flexstrucs = _read_flexstrucs(r, flex_el)
@@ -186,6 +196,11 @@ def load_case(path: str, dp: float | None = None, variables=None) -> Case:
     mass = np.where(fluid, massfluid, massbound).astype(np.float64)
     particles = ParticleSet(pos=pos, vel=vel, rho=rho, mass=mass, mk=labels.astype(np.int32), type=types)
 
+    probe_names = {}
+    boundary_mkbounds = {b.mkbound for b in blocks if b.mkbound is not None}
+    for el in checked_later:
+        special[el.tag].append(read_gauges(r, el, dpv, boundary_mkbounds) if el.tag == "gauges"
+                               else read_probes(r, el, particles, probe_names))
     params, given, domain_spec, param_lines = _read_parameters(r, params_el)
     domain = _resolve_domain(domain_spec, pos, dim, params)
     normals = r.raw_tree(parts["normals"]) if "normals" in parts else None

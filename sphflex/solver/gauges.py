@@ -18,6 +18,9 @@ output false).
   line from ``point0`` up to ``height``.
 * ``force``: the force of the fluid on the boundary particles of ``mkbound`` (pressure and
   viscous pair forces, DBC).
+
+The elements are checked when the case is read (:mod:`sphflex.cases.gauges`: names, numbers,
+required values, file and line); the checks left here guard trees from older particle files.
 """
 from __future__ import annotations
 

@@ -23,7 +23,8 @@ A ``<force mk="..." [x y z]>`` element records the force and moment (about ``x y
 mk's centroid at t = 0) of the fluid on the particles of a boundary or structure mk, as
 ``fx_k [N];fy_k;fz_k;mx_k [N m];my_k;mz_k`` (per metre in 2-D): the reactions of the fluid's
 pair forces, as ``sphflex post forces``. A probe holds points or forces, not both. A malformed
-probe is refused with file, line and the accepted names.
+probe is refused with file, line and the accepted names when the case is read
+(:mod:`sphflex.cases.probes`); the checks left here guard trees from older particle files.
 """
 from __future__ import annotations
 
