@@ -180,6 +180,12 @@ def load_case(path: str, dp: float | None = None, variables=None) -> Case:
     massfluid = cst["massfluid"] if cst["massfluid"] is not None else cst["rhop0"] * dpv ** dim
     if cst["h"] is not None:
         h = cst["h"]
+    for what, v in (("h", h), ("speedsystem", speedsystem), ("speedsound", cs0), ("b", b),
+                    ("massbound", massbound), ("massfluid", massfluid)):
+        # each input is finite, but products of extreme ones may not be
+        if not (math.isfinite(v) and v > 0) and not (what == "speedsystem" and v == 0):
+            raise r.error(parts["constantsdef"], f"the derived constant {what} = {v:g} is out of range "
+                                                 "(check the values of <constantsdef> and dp)")
     constants = Constants(
         dim=dim, dp=dpv, lattice_bound=cst["lattice_bound"], lattice_fluid=cst["lattice_fluid"],
         gravity=tuple(cst["gravity"]), rhop0=cst["rhop0"], rhopgradient=cst["rhopgradient"],
@@ -277,9 +283,14 @@ def _read_constants(r: Reader, el):
     for tag in ("h", "b", "massbound", "massfluid"):
         v, auto = val(tag, None, True)
         c[tag] = None if (auto or auto is None) else v
-    for tag in ("rhop0", "gamma", "cflnumber"):
-        if c[tag] <= 0:
-            raise r.error(seen[tag], f"<{tag}> must be positive")
+    for tag in ("rhop0", "gamma", "cflnumber", "coefsound", "coefh", "hdp", "speedsound", "h", "b", "massbound",
+                "massfluid"):
+        # None (h, b, masses) and an automatic speedsound are resolved later, from positive inputs
+        if tag in seen and c[tag] is not None and not c.get(tag + "_auto") and c[tag] <= 0:
+            raise r.error(seen[tag], f"<{tag}> must be positive, got {c[tag]:g}")
+    for tag in ("hswl", "speedsystem"):
+        if not c[tag + "_auto"] and c[tag] < 0:
+            raise r.error(seen[tag], f"<{tag}> must not be negative, got {c[tag]:g}")
     r.variables.update({"Gravity_x": c["gravity"][0], "Gravity_y": c["gravity"][1],
                         "Gravity_z": c["gravity"][2], "Rhop0": c["rhop0"], "Gamma": c["gamma"]})
     return c
