@@ -148,7 +148,8 @@ def _default_out(case):
 @click.option("--vtk-only", "vtk_only", multiple=True, metavar="fluid|bound|structure|mk=LIST",
               help="VTK files of only these particles (PartVTK -onlytype/-onlymk); repeat for a union")
 @click.option("--compress", type=click.Choice(["gzip", "lzf", "none"]), default="gzip", show_default=True,
-              help="compression of the HDF5 snapshots (read back by post and --resume either way)")
+              help="compression of the snapshots: HDF5 gzip and VTK zlib, or HDF5 lzf and VTK LZ4, or none "
+                   "(read back by post, --resume and ParaView either way)")
 @click.option("--substeps", type=int, default=None,
               help="structure sub-steps per fluid step (replaces FlexStrucSubsteps: 1 one rate, N at most N, 0 auto)")
 @click.option("--resume", is_flag=True,

@@ -188,6 +188,7 @@ def run(case, out_dir, tmax=None, tout=None, threads=None, precision="float64", 
     first_step_s = None
     step_times = []
     after_first = None      # (wall, sim time) once the first (compiling) step is done
+
     def emit_part(k, t, suffix=""):
         arrays = sim.snapshot()
         w.part(k, t, sim.nstep, arrays, suffix=suffix)

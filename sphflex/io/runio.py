@@ -154,7 +154,7 @@ class RunWriter:
                 if n not in fields and n != "pos":
                     fields[n] = v[sel]
             path = os.path.join(self.dir, "vtk", name + ".vtp")
-            write_vtp(path, arrays["pos"][sel], fields)
+            write_vtp(path, arrays["pos"][sel], fields, compress=self.compress)
             files.append(path)
             if not suffix:
                 self.pvd.append((time, name + ".vtp"))

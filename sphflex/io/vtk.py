@@ -1,6 +1,6 @@
 """VTK PolyData (``.vtp``) particle files and ``.pvd`` collections for ParaView.
 
-Written with VTK's own XML writer (binary, appended), each file atomically.
+Written with VTK's own XML writer (binary, appended, optionally compressed), each file atomically.
 """
 from __future__ import annotations
 
@@ -12,8 +12,14 @@ import numpy as np
 from .atomic import atomic_path, write_text
 
 
-def write_vtp(path: str, pos, fields: dict):
-    """Write points ``pos`` (N, 3) with per-point ``fields`` (name -> (N,) or (N, 3) array)."""
+#: ``--compress`` choices for the VTK files: zlib (level 1) beside HDF5's gzip, LZ4 (nearly free)
+#: beside HDF5's lzf; ParaView (5.5 and later) reads both as it reads uncompressed files
+COMPRESSORS = {"none": None, "gzip": "ZLib", "lzf": "LZ4"}
+
+
+def write_vtp(path: str, pos, fields: dict, compress="none"):
+    """Write points ``pos`` (N, 3) with per-point ``fields`` (name -> (N,) or (N, 3) array);
+    ``compress``: a key of :data:`COMPRESSORS`."""
     from vtkmodules.util.numpy_support import numpy_to_vtk
     from vtkmodules.vtkCommonCore import vtkPoints
     from vtkmodules.vtkCommonDataModel import vtkCellArray, vtkPolyData
@@ -45,7 +51,14 @@ def write_vtp(path: str, pos, fields: dict):
         w.SetInputData(poly)
         w.SetDataModeToAppended()
         w.EncodeAppendedDataOff()
-        w.SetCompressorTypeToNone()
+        kind = COMPRESSORS[compress or "none"]
+        if kind is None:
+            w.SetCompressorTypeToNone()
+        elif kind == "LZ4":
+            w.SetCompressorTypeToLZ4()
+        else:
+            w.SetCompressorTypeToZLib()
+            w.SetCompressionLevel(1)    # level 5 is 1 % smaller and 50 % slower (docs/file-formats.md)
         if not w.Write():
             raise _vtk_error(w.GetErrorCode(), path)
 

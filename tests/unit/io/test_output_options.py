@@ -5,6 +5,7 @@ points far from every particle.
 
 One tiny case throughout (dam break at dp = 0.05, float64), so nothing new is compiled.
 """
+import json
 import os
 import shutil
 
@@ -63,11 +64,10 @@ def test_compression_vtk_every_and_only(lzf_run):
         assert g["pos"].compression == "lzf" and g["pos"].shuffle
         nfluid = int((g["type"][...] == 3).sum())
         ids_fluid = np.sort(g["id"][...][g["type"][...] == 3])
+    assert b'compressor="vtkLZ4DataCompressor"' in (out / "vtk" / "Part_0002.vtp").read_bytes()[:400]
     pos, fields = read_vtp(str(out / "vtk" / "Part_0002.vtp"))
     assert len(pos) == nfluid and set(np.unique(fields["type"])) == {3}
     np.testing.assert_array_equal(np.sort(fields["id"]), ids_fluid)
-    import json
-
     info = json.loads((out / "run.json").read_text())
     assert info["output"] == {"vtk": True, "vtk_every": 2, "vtk_only": ["fluid"], "compress": "lzf"}
 
@@ -76,6 +76,7 @@ def test_default_is_gzip_and_mk_selection(default_run):
     out = default_run
     with h5py.File(out / "hdf5" / "Part_0001.h5") as f:
         assert f["particles"]["vel"].compression == "gzip"
+    assert b'compressor="vtkZLibDataCompressor"' in (out / "vtk" / "Part_0001.vtp").read_bytes()[:400]
     pos, fields = read_vtp(str(out / "vtk" / "Part_0001.vtp"))
     assert set(np.unique(fields["mk"])) == {BOUND_MK} and len(pos) > 0
 
