@@ -183,7 +183,8 @@ def load_case(path: str, dp: float | None = None, variables=None) -> Case:
     for what, v in (("h", h), ("speedsystem", speedsystem), ("speedsound", cs0), ("b", b),
                     ("massbound", massbound), ("massfluid", massfluid)):
         # each input is finite, but products of extreme ones may not be
-        if not (math.isfinite(v) and v > 0) and not (what == "speedsystem" and v == 0):
+        # (a case without fluid and automatic values has speedsystem = speedsound = b = 0)
+        if not (math.isfinite(v) and (v > 0 or (v == 0 and what in ("speedsystem", "speedsound", "b")))):
             raise r.error(parts["constantsdef"], f"the derived constant {what} = {v:g} is out of range "
                                                  "(check the values of <constantsdef> and dp)")
     constants = Constants(
@@ -299,8 +300,9 @@ def _read_constants(r: Reader, el):
 def _read_mkconfig(r: Reader, el):
     r.check_attrs(el, ("boundcount", "fluidcount"))
     r.children(el, set())
-    bc = r.int_(el, "boundcount", 240)
-    fc = r.int_(el, "fluidcount", 10)
+    # labels are int32: boundcount + fluidcount must stay below 2^31
+    bc = r.int_(el, "boundcount", 240, high=2 ** 30)
+    fc = r.int_(el, "fluidcount", 10, high=2 ** 30)
     if bc <= 0 or fc <= 0:
         raise r.error(el, "boundcount and fluidcount must be positive")
     return {"boundcount": bc, "fluidcount": fc, "mkfluidfirst": 1, "mkboundfirst": fc + 1}
@@ -571,11 +573,15 @@ def _apply_initials(r, el, pos, labels, vel, rho, mkconfig, c, lat):
                 elif prof[0] == "velocity2":
                     r.check_attrs(pe, ("v", "v2", "z", "z2"))
                     v1, v2, z1, z2 = (r.num(pe, k, required=True) for k in ("v", "v2", "z", "z2"))
+                    if z1 == z2:
+                        raise r.error(pe, "z and z2 of a linear velocity profile must differ")
                     mag = v1 + (v2 - v1) * (z - z1) / (z2 - z1)
                 else:
                     r.check_attrs(pe, ("v", "v2", "v3", "z", "z2", "z3"))
                     v = [r.num(pe, k, required=True) for k in ("v", "v2", "v3")]
                     zz = [r.num(pe, k, required=True) for k in ("z", "z2", "z3")]
+                    if len(set(zz)) != 3:
+                        raise r.error(pe, "z, z2 and z3 of a parabolic velocity profile must all differ")
                     coef = np.polyfit(zz, v, 2)
                     mag = np.polyval(coef, z)
                 vel[sel] = mag[:, None] * d[None, :]
@@ -586,6 +592,8 @@ def _apply_initials(r, el, pos, labels, vel, rho, mkconfig, c, lat):
                 rec["velocity"] = tuple(v)
         elif ch.tag == "densityuniform":
             rho[sel] = r.num(ch, "rhop", required=True)
+            if not rho[sel].min(initial=1.0) > 0:
+                raise r.error(ch, "rhop must be positive")
         elif ch.tag == "densitygradient":
             for t in ("pos1", "pos2"):
                 if t not in kids:
@@ -594,7 +602,11 @@ def _apply_initials(r, el, pos, labels, vel, rho, mkconfig, c, lat):
             p1 = np.array([r.num(kids["pos1"], k, 0.0) for k in "xyz"])
             p2 = np.array([r.num(kids["pos2"], k, 0.0) for k in "xyz"])
             r1, r2 = r.num(kids["pos1"], "rhop", required=True), r.num(kids["pos2"], "rhop", required=True)
+            if r1 <= 0 or r2 <= 0:
+                raise r.error(ch, "the densities of <pos1> and <pos2> must be positive")
             d = p2 - p1
+            if not d @ d > 0:
+                raise r.error(ch, "<pos1> and <pos2> coincide: the density gradient has no direction")
             t = ((pos[sel] - p1) @ d) / (d @ d)
             rho[sel] = r1 + np.clip(t, 0, 1) * (r2 - r1)
         elif ch.tag == "densitydepth":
@@ -605,6 +617,8 @@ def _apply_initials(r, el, pos, labels, vel, rho, mkconfig, c, lat):
                 zs = pos[sel, 2].max() if sel.any() else 0.0
             depth = np.maximum(zs - pos[sel, 2], 0.0)
             rho[sel] = c.rhop0 * np.power(1.0 + c.rhop0 * max(gz, 0) * depth / c.b, 1.0 / c.gamma)
+        if not (np.isfinite(vel[sel]).all() and np.isfinite(rho[sel]).all() and rho[sel].min(initial=1.0) > 0):
+            raise r.error(ch, "the initial values it gives are out of range (not finite, or a density not positive)")
         out.append(rec)
     return out
 

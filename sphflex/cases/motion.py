@@ -169,6 +169,9 @@ def _read_file(r, el, basedir, kind, angle_factor):
         raise r.error(el, f"motion file {name!r} holds no data")
     width = min(len(x) for x in rows)
     data = np.array([x[:width] for x in rows])
+    if not np.isfinite(data).all():
+        bad = int(np.argwhere(~np.isfinite(data))[0][0])
+        raise r.error(el, f"motion file {name!r}: data row {bad + 1} holds a value that is not a finite number")
     if kind == "mvrotfile":
         if width < 2:
             raise r.error(el, f"motion file {name!r} needs two columns: time and angle")
@@ -178,6 +181,8 @@ def _read_file(r, el, basedir, kind, angle_factor):
         return {"file": name, "time": t.tolist(), "angle": ang.tolist()}
     fields = r.int_(el, "fields", width)
     ft = r.int_(el, "fieldtime", 0)
+    if not 0 <= ft < min(fields, width):
+        raise r.error(el, f"fieldtime={ft} is outside the {min(fields, width)} columns of {name!r}")
     cols = {}
     for ax in "xyz":
         c = r.int_(el, "field" + ax, None, required=False)
