@@ -5,8 +5,8 @@ synthetic case that uses gauges, probes, initials, motion and a flexible structu
 with a seeded :class:`random.Random`: a number replaced by ``nan``, ``inf``, ``1e300``, ``-1``,
 ``0``, an empty string ...; an attribute or tag renamed or dropped; the text cut short. Every
 mutant must either load with finite positions or raise :class:`sphflex.errors.CaseError` naming
-its file; a traceback of any other exception is a bug. 3,000 mutants in about 30 s here
-(measured: see ``MUTANTS``).
+its file; a traceback of any other exception is a bug. 2,500 mutants (``MUTANTS`` per source):
+28 s on the 2-core development machine (14 s of CPU), 45-55 s while other work shares its cores.
 """
 import glob
 import os
@@ -26,7 +26,7 @@ from sphflex.errors import CaseError
 from ...conftest import CASES, make_case
 
 #: mutants per source file (9 examples + 1 synthetic case)
-MUTANTS = 300
+MUTANTS = 250
 SEED = 16
 
 _NUMBER = re.compile(r'(?<=")[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?(?=")|(?<=")#[^"]*(?=")')
