@@ -6,7 +6,8 @@ with a seeded :class:`random.Random`: a number replaced by ``nan``, ``inf``, ``1
 ``0``, an empty string ...; an attribute or tag renamed or dropped; the text cut short. Every
 mutant must either load with finite positions or raise :class:`sphflex.errors.CaseError` naming
 its file; a traceback of any other exception is a bug. 2,500 mutants (``MUTANTS`` per source):
-28 s on the 2-core development machine (14 s of CPU), 45-55 s while other work shares its cores.
+28 s on the 2-core development machine (14 s of CPU; 3,000 took 54 s while other work shared
+its cores).
 """
 import glob
 import os
