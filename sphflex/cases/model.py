@@ -189,7 +189,9 @@ class Case:
     def to_dict(self) -> dict:
         d = {}
         for f in fields(self):
-            if f.name in ("particles", "xml"):
+            # parameter_lines only place messages; left out so that a checkpoint's fingerprint (a hash
+            # of this dict) does not change with them
+            if f.name in ("particles", "xml", "parameter_lines"):
                 continue
             d[f.name] = _jsonable(getattr(self, f.name))
         return d
