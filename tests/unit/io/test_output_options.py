@@ -178,3 +178,30 @@ def test_forces_are_per_metre_in_2d(default_run, tmp_path):
     assert res.exit_code == 0, res.output
     assert csv.read_text().splitlines()[0] == ("time [s];fx [N/m];fy [N/m];fz [N/m];mx [N m/m];my [N m/m];"
                                                "mz [N m/m];particles")
+
+
+# -- the translation of system errors --------------------------------------------------------------
+@pytest.mark.parametrize("exc, message", [
+    (OSError(30, "Read-only file system"), "cannot write to /o/f.h5: Read-only file system"),
+    (OSError(122, "Disk quota exceeded"), "disk quota exceeded writing /o/f.h5"),
+    (OSError(None, "Unable to create file (file write failed: errno = 28, error message = 'No space')"),
+     "no space left on device writing /o/f.h5"),
+    (NotADirectoryError(20, "Not a directory", "/o"), "cannot write to /o: Not a directory"),
+])
+def test_output_errors_are_translated(exc, message):
+    from sphflex.errors import OutputError
+    from sphflex.io.atomic import output_errors
+
+    with pytest.raises(OutputError) as info:
+        with output_errors("/o/f.h5"):
+            raise exc
+    assert str(info.value) == message and info.value.exit_code == 2
+
+
+def test_other_system_errors_stay_bugs():
+    from sphflex.io.atomic import output_errors
+
+    with pytest.raises(OSError) as info:
+        with output_errors("/o/f.h5"):
+            raise OSError(5, "Input/output error")
+    assert type(info.value) is OSError
