@@ -91,12 +91,11 @@ def gencase(case, outdir, dp, variables, no_vtk):
     import time
 
     from .gencase import generate, summary_table
-
     from .io.atomic import output_errors, writable_dir
 
     writable_dir(outdir)
     t0 = time.perf_counter()
-    with output_errors(outdir):
+    with output_errors(outdir, within=outdir):
         c, files = generate(case, outdir, dp=dp, variables=list(variables), vtk=not no_vtk)
     click.echo(summary_table(c))
     click.echo("")

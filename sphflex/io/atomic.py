@@ -45,14 +45,19 @@ def output_error(exc: OSError, path: str, codes=OUTPUT_ERRNOS) -> OutputError | 
 
 
 @contextlib.contextmanager
-def output_errors(path: str, codes=OUTPUT_ERRNOS):
+def output_errors(path: str, codes=OUTPUT_ERRNOS, within: str | None = None):
     """Turn an :class:`OSError` about the output's place, raised in the block, into an
-    :class:`OutputError` that names ``path``."""
+    :class:`OutputError` that names ``path``. ``within``: translate only errors about files
+    in that folder (or about no named file), so that a failed read of an input stays what it is."""
     try:
         yield
     except OutputError:
         raise
     except OSError as exc:
+        if within is not None and isinstance(exc.filename, str):
+            inside = os.path.abspath(exc.filename) + os.sep
+            if not inside.startswith(os.path.abspath(within) + os.sep):
+                raise
         err = output_error(exc, path, codes)
         if err is None:
             raise
