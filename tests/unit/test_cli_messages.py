@@ -191,7 +191,8 @@ def test_compile_time_reported_apart(tiny_run):
     out, text = tiny_run
     assert "compiling kernels (or loading them from the cache) ..." in text and "kernels ready in" in text
     t = json.loads((out / "run.json").read_text())["timings"]
-    assert t["compile_s"] > 0 and t["first_step_s"] >= t["compile_s"]
+    # 0 when an earlier test of this process already loaded the kernels
+    assert t["first_step_s"] > 0 and 0 <= t["compile_s"] <= t["first_step_s"]
     assert sum(t["sections_s"].values()) <= t["loop_s"]
     assert t["wall_per_sim_s"] > 0
     log = (out / "run.log").read_text()
