@@ -113,10 +113,12 @@ def gencase(case, outdir, dp, variables, no_vtk):
 def check(case, dp, variables, as_json):
     """Validate CASE and print the resolved case: constants, parameters, bodies, effects."""
     from .cases import load_case
-    from .gencase import check_json, check_text
+    from .cases.runnable import check_runnable
+    from .gencase import report_json, report_text
 
     c = load_case(case, dp=dp, variables=list(variables))
-    click.echo(check_json(c) if as_json else check_text(c))
+    click.echo(report_json(c) if as_json else report_text(c))
+    check_runnable(c)       # what `sphflex run` would refuse: one line, exit 2, after the report
 
 
 def _default_out(case):

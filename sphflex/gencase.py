@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import json
 import os
-import sys
 
 import numpy as np
 
@@ -163,28 +162,6 @@ def report_text(case) -> str:
 def report_json(case) -> str:
     """The resolved case as one JSON object (what ``sphflex check --json`` prints)."""
     return json.dumps(check_report(case), indent=1, default=lambda o: o.tolist() if isinstance(o, np.ndarray) else str(o))
-
-
-def _refuse_after(report: str, case) -> str:
-    """Return ``report``; when a run would refuse ``case``, write the report to stdout first and
-    raise the run's error (the command line then prints it as one line and exits 2)."""
-    problems = run_problems(case)
-    if problems:
-        sys.stdout.write(report + "\n")
-        sys.stdout.flush()
-        raise problems[0]
-    return report
-
-
-def check_text(case) -> str:
-    """:func:`report_text`, raising the run's :class:`~sphflex.errors.CaseError` (after printing
-    the report) when ``sphflex run`` would refuse the case."""
-    return _refuse_after(report_text(case), case)
-
-
-def check_json(case) -> str:
-    """:func:`report_json`, raising like :func:`check_text`."""
-    return _refuse_after(report_json(case), case)
 
 
 def type_name(code: int) -> str:

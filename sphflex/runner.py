@@ -103,7 +103,7 @@ def run(case, out_dir, tmax=None, tout=None, threads=None, precision="float64", 
     Raises :class:`~sphflex.errors.RunUnstable` (after writing the offending state) when the
     simulation blows up.
     """
-    from .gencase import check_text
+    from .gencase import report_text
     from .io import checkpoint
     from .io.runio import RunWriter, check_options, check_out_dir
     from .solver.backend import get_backend
@@ -170,7 +170,7 @@ def run(case, out_dir, tmax=None, tout=None, threads=None, precision="float64", 
     w.log(f"sphflex {__version__} run of {case.name} ({case.source})")
     w.log(f"backend {be.name}, {sim.threads} thread(s), {sim.dtype}, TimeMax {tmax:g} s, TimeOut {tout:g} s")
     w.log("")
-    w.log(check_text(case))
+    w.log(report_text(case))
     w.log("")
     w.log("Scene plan:")
     w.log(sim.scene.plan())

@@ -18,9 +18,9 @@ from . import motion as motion_mod
 from .commands import Drawer
 from .gauges import read_gauges
 from .lattice import Lattice
-from .model import (TYPE_FIXED, TYPE_FLOATING, TYPE_FLUID, TYPE_MOVING, TYPE_STRUCTURE, Block, Case,
+from .model import (TYPE_FLUID, Block, Case,
                     Constants, Definition, Domain, FlexStrucBody, ParticleSet)
-from .parameters import DOMAIN_FIXED_KEYS, PARAMETER_RANGES, PERIODIC_KEYS, SPECS, defaults
+from .parameters import DOMAIN_FIXED_KEYS, PARAMETER_RANGES, SPECS, defaults
 from .probes import read_probes
 from .xmlread import INT32_MAX, Reader, parse_file
 

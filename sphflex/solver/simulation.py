@@ -17,7 +17,7 @@ from ..errors import CaseError, RunUnstable, Where
 from . import interactions as ia
 from ._numba import LiteralCall, njit
 from .integrators import make_integrator
-from .neighbours import Grid, cell_list, sort_by_cell
+from .neighbours import Grid, cell_list
 from .physics.kernels import kernel_constants
 from .scene import Scene
 from .state import Group

@@ -1,9 +1,7 @@
 """Bad input: one clear message with file and line, a non-zero exit, no traceback, no output."""
-import os
 import subprocess
 import sys
 
-import pytest
 from click.testing import CliRunner
 
 from sphflex.cli import main

@@ -5,7 +5,6 @@ import subprocess
 import sys
 import textwrap
 
-import pytest
 
 from sphflex import load_case
 from sphflex.solver.scene import Scene

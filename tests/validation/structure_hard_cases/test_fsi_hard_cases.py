@@ -10,7 +10,6 @@
 - A light plate deep in liquid under the Verlet scheme (DualSPHysics' deep rolling tank, coarser):
   its energy stays flat (the structure particles' density must be stepped semi-implicitly).
 """
-import json
 import os
 
 import h5py

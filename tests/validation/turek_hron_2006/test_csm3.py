@@ -8,7 +8,6 @@ The run also checks the hard-case criteria: total energy (kinetic + strain + gra
 of its initial value without damping, no inverted particle, hourglass error bounded.
 """
 import os
-import shutil
 
 import numpy as np
 import pytest
