@@ -290,7 +290,7 @@ def run(case, out_dir, tmax=None, tout=None, threads=None, precision="float64", 
 
 
 def _finish(w, info, sim, t_start, t_loop, first_step_s, step_times, parts):
-    from .solver._numba import threading_layer
+    from .solver._numba import threading_layer, wait_policy
 
     now = time.perf_counter()
     loop = now - t_loop
@@ -298,6 +298,7 @@ def _finish(w, info, sim, t_start, t_loop, first_step_s, step_times, parts):
     n = sim.case.np
     legsteps = sim.nstep - info.get("resumed_from", {}).get("step", 0)     # the steps this run took
     info["threading_layer"] = threading_layer()
+    info["omp_wait_policy"] = wait_policy() if info["threading_layer"] == "omp" else None
     info["steps"] = sim.nstep
     info["time"] = sim.time
     info["parts"] = parts

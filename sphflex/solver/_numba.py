@@ -4,7 +4,10 @@
   so NaN checks keep working (plain ``fastmath=True`` would delete them);
 * ``error_model='numpy'``: no zero-division checks in float divisions (they block SIMD);
 * ``cache=True``: a second process loads the compiled code instead of compiling it;
-* the OpenMP threading layer: its loop start costs microseconds, TBB's hundreds here.
+* the OpenMP threading layer: its loop start costs microseconds, TBB's hundreds here;
+* OpenMP threads that wait passively (``OMP_WAIT_POLICY=PASSIVE``) unless the user chose a
+  policy: threads that spin at every barrier collapse as soon as another process wants a core
+  (measured with ``benchmarks/threads_busy.py``, table in docs/performance.md).
 """
 from __future__ import annotations
 
@@ -13,6 +16,12 @@ import os
 import numba
 
 FASTMATH = {"nsz", "arcp", "contract", "afn", "reassoc"}
+
+#: the wait policy sphflex sets when the environment names none; libgomp reads it when numba
+#: first starts its thread pool, so it must be set before the first parallel loop runs
+DEFAULT_WAIT_POLICY = "PASSIVE"
+if "OMP_WAIT_POLICY" not in os.environ:
+    os.environ["OMP_WAIT_POLICY"] = DEFAULT_WAIT_POLICY
 
 if "NUMBA_THREADING_LAYER" not in os.environ:
     try:
@@ -38,6 +47,11 @@ def threading_layer() -> str:
         return numba.threading_layer()
     except ValueError:
         return str(numba.config.THREADING_LAYER)
+
+
+def wait_policy() -> str:
+    """The OpenMP wait policy in force (the user's ``OMP_WAIT_POLICY`` or sphflex's default)."""
+    return os.environ.get("OMP_WAIT_POLICY", DEFAULT_WAIT_POLICY).upper()
 
 
 def set_threads(n: int | None):

@@ -21,7 +21,7 @@ compiled loop between probe times, so a tip history needs no snapshots.
 
 A ``<force mk="..." [x y z]>`` element records the force and moment (about ``x y z``, default the
 mk's centroid at t = 0) of the fluid on the particles of a boundary or structure mk, as
-``fx_k [N];fy_k;fz_k;mx_k [N m];my_k;mz_k`` (per metre in 2-D): the reactions of the fluid's
+``fx_k [N];fy_k;fz_k;mx_k [N m];my_k;mz_k`` in 3-D, ``[N/m]`` and ``[N m/m]`` in 2-D (per metre of depth): the reactions of the fluid's
 pair forces, as ``sphflex post forces``. A probe holds points or forces, not both. A malformed
 probe is refused with file, line and the accepted names when the case is read
 (:mod:`sphflex.cases.probes`); the checks left here guard trees from older particle files.
@@ -41,6 +41,7 @@ from ..io.atomic import write_text
 class Probe:
     def __init__(self, node, case):
         self.where = Where(file=case.source, line=node["line"], element="probe")
+        self.dim = case.dim
         attrs = node["attrs"]
         allowed = {"name", "dt", "everysteps", "mk"}
         bad = sorted(set(attrs) - allowed)
@@ -135,8 +136,11 @@ class Probe:
     def write(self, out_dir):
         cols = ["time [s]", "step"]
         if self.kind == "force":
+            # a 2-D case is a slice of unit depth: forces per metre (N/m), moments N m/m
+            fu, mu = ("N/m", "N m/m") if self.dim == 2 else ("N", "N m")
             for k in range(len(self.forces)):
-                cols += [f"fx_{k} [N]", f"fy_{k} [N]", f"fz_{k} [N]", f"mx_{k} [N m]", f"my_{k} [N m]", f"mz_{k} [N m]"]
+                cols += [f"fx_{k} [{fu}]", f"fy_{k} [{fu}]", f"fz_{k} [{fu}]",
+                         f"mx_{k} [{mu}]", f"my_{k} [{mu}]", f"mz_{k} [{mu}]"]
         for k in range(len(self.ids) if self.kind == "point" else 0):
             cols += [f"x_{k} [m]", f"y_{k} [m]", f"z_{k} [m]", f"ux_{k} [m]", f"uy_{k} [m]", f"uz_{k} [m]"]
         lines = [";".join(cols)] + [";".join(f"{v:.10g}" if i != 1 else str(int(v)) for i, v in enumerate(r))

@@ -1,5 +1,6 @@
-"""DualSPHysics' 2-D dam break on an elastic plate, unmodified, at the start: the gate follows its
-mvfile CSV, the fixed walls stay, the coupled scene runs sub-stepped and one-rate alike."""
+"""DualSPHysics' 2-D dam break on an elastic plate, unmodified but coarsened to dp = 0.005 (the plate
+two particles thick, 4,629 particles), at the start: the gate follows its mvfile CSV, the fixed walls
+stay, the coupled scene runs sub-stepped and one-rate alike."""
 import numpy as np
 import pytest
 
@@ -11,7 +12,7 @@ from ..conftest import CASES
 @pytest.fixture(scope="module")
 def gate_run(tmp_path_factory):
     d = tmp_path_factory.mktemp("fsi_gate")
-    case = open_case(f"{CASES}/dambreak_fsi2d.xml")
+    case = open_case(f"{CASES}/dambreak_fsi2d.xml", dp=0.005)
     info = run(case, str(d / "run"), tmax=0.006, tout=0.003, vtk=False, echo=lambda s: None, substeps=0)
     return d / "run", case, info
 

@@ -120,11 +120,24 @@ def reference(KER, VISC, DDT, dim, C, kc, fp, fv, fr, ftau, bp, bv, br, massf, m
     return ace, drho, vdt, grad
 
 
+#: every model choice at least once. Each (KER, VISC, DDT, dim, precision) is its own compiled
+#: specialisation of the fluid loop (20-40 s each on a cold cache), so the quick tier checks
+#: the choices of the example cases and one 3-D cubic laminar set; the validation tier (-m
+#: validation) the whole matrix.
 CASES = [(2, 2, 1, 2), (2, 1, 3, 1), (2, 3, 2, 3), (2, 0, 0, 2), (1, 2, 1, 3), (1, 1, 2, 2), (2, 2, 2, 3)]
+QUICK = {(2, 1, 2, 2, "float64"),      # dam break, hydrostatic plate
+         (2, 1, 2, 2, "float32"),      # the dam break in float32
+         (2, 2, 3, 2, "float64"),      # dam break on an elastic plate (laminar+SPS, Fourtakas full)
+         (2, 2, 1, 2, "float64"),      # rolling tanks (laminar+SPS, Molteni)
+         (1, 3, 0, 3, "float64")}      # cubic, laminar, no diffusion, 3-D
+MATRIX = sorted({c + (p,) for c in CASES for p in ("float64", "float32")} | QUICK)
 
 
-@pytest.mark.parametrize("KER,VISC,DDT,dim", CASES)
-@pytest.mark.parametrize("precision", ["float64", "float32"])
+def _tier(combos, quick):
+    return [pytest.param(*c, marks=() if c in quick else pytest.mark.validation) for c in combos]
+
+
+@pytest.mark.parametrize("KER,VISC,DDT,dim,precision", _tier(MATRIX, QUICK))
 def test_fluid_forces_match_all_pairs(KER, VISC, DDT, dim, precision):
     rng = np.random.default_rng(7 + KER + 3 * VISC + 11 * DDT + dim)
     dp = 0.01
@@ -187,7 +200,7 @@ def test_fluid_forces_match_all_pairs(KER, VISC, DDT, dim, precision):
     assert np.abs(ra).max() > 1.0     # a real test: the pair forces are not negligible
 
 
-def _bound_run(KER, VISC, dim, fsi, seed=3):
+def _bound_run(KER, VISC, dim, fsi, seed=3, DDT=0):
     """Random fluid above a random boundary set; runs fluid_forces and bound_interaction."""
     rng = np.random.default_rng(seed)
     dp = 0.01
@@ -231,7 +244,7 @@ def _bound_run(KER, VISC, dim, fsi, seed=3):
         ace = np.zeros((nf, 3))
         grad = np.zeros((nf, 6))
         vw = ia.vector_width(np.float64)
-        LiteralCall(ia.fluid_forces, 5)(KER, VISC, 0, dim, vw, fp, fv, fr, fpress, ftau if VISC == 2 else np.zeros((0, 6)),
+        LiteralCall(ia.fluid_forces, 5)(KER, VISC, DDT, dim, vw, fp, fv, fr, fpress, ftau if VISC == 2 else np.zeros((0, 6)),
                                         fcs, focc, bp, bv, br, bpress, bcs, ncx, ncy, ncz, 1, C,
                                         np.zeros((nthr, 15, ia.buffer_len(mf, vw))), np.zeros((nthr, 9, ia.buffer_len(mb, vw))), 1e6,
                                         ace, np.zeros(nf), np.zeros(nf), grad)
@@ -251,11 +264,17 @@ def test_bound_density_matches_all_pairs():
     assert not r.facc.any()          # no coupling asked: no forces computed
 
 
-@pytest.mark.parametrize("KER,VISC,dim", [(2, 1, 2), (2, 2, 2), (1, 3, 2), (2, 2, 3), (1, 1, 3)])
-def test_fluid_structure_forces_are_equal_and_opposite(KER, VISC, dim):
+#: (KER, VISC, DDT, dim): density diffusion changes only drho, not the forces summed here, so the
+#: quick ones take the example cases' diffusion and share their compiled fluid loop
+FSI_SETS = [(2, 1, 2, 2), (2, 2, 3, 2), (1, 3, 0, 2), (2, 2, 0, 3), (1, 1, 0, 3), (1, 3, 0, 3)]
+FSI_QUICK = {(2, 1, 2, 2), (2, 2, 3, 2), (1, 3, 0, 3)}
+
+
+@pytest.mark.parametrize("KER,VISC,DDT,dim", _tier(FSI_SETS, FSI_QUICK))
+def test_fluid_structure_forces_are_equal_and_opposite(KER, VISC, DDT, dim):
     """Sum over the fluid of m_f (a - g) (fluid-fluid pairs cancel) = - sum over the boundary of
     m_b a_b: the structure gets exactly the reaction of what the fluid feels from it."""
-    r = _bound_run(KER, VISC, dim, True, seed=11 + KER + VISC + dim)
+    r = _bound_run(KER, VISC, dim, True, seed=11 + KER + VISC + dim, DDT=DDT)
     g = np.array([r.C.gx, r.C.gy, r.C.gz])
     on_fluid = r.C.massf * (r.ace - g).sum(0)
     on_bound = r.C.massb * r.facc[:, :3].sum(0)

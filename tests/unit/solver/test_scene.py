@@ -5,6 +5,7 @@ import subprocess
 import sys
 import textwrap
 
+import pytest
 
 from sphflex import load_case
 from sphflex.solver.scene import Scene
@@ -71,8 +72,12 @@ PROBE = textwrap.dedent("""
 """)
 
 
+@pytest.mark.validation
 def test_absent_effects_are_compiled_out(tmp_path):
-    """The specialisation without viscosity and diffusion holds none of their instructions."""
+    """The specialisation without viscosity and diffusion holds none of their instructions.
+
+    In the validation tier: it compiles four specialisations of the fluid loop into a fresh
+    cache (about 2.5 minutes on two cores)."""
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))   # a fresh compilation we can inspect
     res = subprocess.run([sys.executable, "-c", PROBE, os.path.join(CASES, "dambreak2d.xml")],
                          capture_output=True, text=True, env=env, timeout=900)

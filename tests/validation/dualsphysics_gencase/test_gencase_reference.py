@@ -2,7 +2,8 @@
 
 For every case: the same blocks (mk, type, count, in order), the same positions (1e-6 m),
 the same initial densities (1e-4 relative) and the same constants (h, b, masses, 1e-9
-relative). The reference is ``../shared/dsph/gencase/<Case>/``.
+relative). The reference is ``../shared/dsph/gencase/<Case>/``. No solver runs here: all ten
+cases take about 13 s, so they are in the quick tier.
 """
 import gzip
 import json
@@ -39,7 +40,6 @@ def _reference(name):
     return summary, data
 
 
-@pytest.mark.validation
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_same_particles_as_gencase(name):
     case = load_case(shared_path("dsph", "examples", CASES[name]))

@@ -71,7 +71,7 @@ def test_coupling_is_sound(plate_run):
     assert (fluid[:, 2] > top[fcol]).all(), "fluid particles got into or through the plate"
     # the fluid's force on the plate balances the water's weight on average
     f = np.genfromtxt(out / "probes" / "force.csv", delimiter=";", names=True)
-    fz, _ = whole_period_mean(f["time_s"], f["fz_0_N"], t_start=0.02)
+    fz, _ = whole_period_mean(f["time_s"], f["fz_0_Nm"], t_start=0.02)
     weight = 1000 * 9.81 * len(fluid) * dp * dp        # the column is L - dp wide (between the walls)
     print(f"mean fluid force on the plate {fz:.3f} N/m, water weight {weight:.3f} N/m")
     assert abs(-fz / weight - 1) < 0.03
@@ -92,7 +92,7 @@ def test_post_forces_match_the_run_time_probe(plate_run):
     probe = np.genfromtxt(out / "probes" / "force.csv", delimiter=";", names=True)
     k = np.argmin(np.abs(probe["time_s"] - post["time_s"][-1]))
     assert probe["time_s"][k] == pytest.approx(post["time_s"][-1], abs=1e-9)
-    assert post["fz_N"][-1] == pytest.approx(probe["fz_0_N"][k], rel=1e-6)
-    assert post["mx_N_m"][-1] == pytest.approx(probe["mx_0_N_m"][k], abs=1e-6 * abs(probe["fz_0_N"][k]))
+    assert post["fz_Nm"][-1] == pytest.approx(probe["fz_0_Nm"][k], rel=1e-6)
+    assert post["mx_N_mm"][-1] == pytest.approx(probe["mx_0_N_mm"][k], abs=1e-6 * abs(probe["fz_0_Nm"][k]))
     res = CliRunner().invoke(main, ["post", "forces", str(out), "--mk", "1"])
     assert res.exit_code == 2 and "no boundary or structure particles" in res.output

@@ -70,10 +70,11 @@ def test_thin_beams_need_hourglass_control(tmp_path, layers):
         assert res[0.0][1]["max_hgerror"].max() > rows["max_hgerror"].max()
 
 
-@pytest.mark.validation
 def test_stiff_aluminium_plate(tmp_path):
     """E = 67.5 GPa plate clamped at both ends under its weight: the structure's sound speed
-    (~6,200 m/s) sets dt; the mid-span deflection oscillates about the static value."""
+    (~6,200 m/s) sets dt; the mid-span deflection oscillates about the static value.
+
+    The quick tier's hard case (about 10 s); the others here are in the validation tier."""
     path = clamped_plate(tmp_path / "alu_Def.xml", tmax=0.004, tout=0.001)
     info, rows, mid = run_case(path, tmp_path)
     assert_stable(info, rows)
