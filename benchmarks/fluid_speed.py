@@ -71,7 +71,7 @@ def main():
         rows.append(dict(dp=dp, threads=th, precision=pr, n=n, steps=best["steps"], loop=t["loop_s"],
                          all_loops=[r["timings"]["loop_s"] for r in runs], mps=t["particle_steps_per_s"] / 1e6,
                          first=t["first_step_s"], rss=best["maxrss_mb"], forces=sec["forces"], sort=sec["sort"],
-                         update=sec["update"] - sec["forces"] - sec["sort"]))
+                         update=sec["update"]))     # the rest of the step (sort and forces are timed apart)
         print(f"dp {dp:<6} {th} thr {pr:<8} N {n:>6} steps {best['steps']:>5} wall {t['loop_s']:6.2f} s "
               f"({', '.join(f'{x:.2f}' for x in rows[-1]['all_loops'])})  {rows[-1]['mps']:5.2f} M p-steps/s  "
               f"first step {t['first_step_s']:.2f} s  peak {best['maxrss_mb']:.0f} MiB", flush=True)
