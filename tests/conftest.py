@@ -11,6 +11,25 @@ SHARED = os.path.join(os.path.dirname(ROOT), "shared")
 CASES = os.path.join(ROOT, "cases")
 
 
+def sphflex(*args):
+    """Run the ``sphflex`` command in-process (click's test runner); returns its result."""
+    from click.testing import CliRunner
+
+    from sphflex.cli import main
+
+    return CliRunner().invoke(main, [str(a) for a in args])
+
+
+def one_line_error(res, code=2):
+    """The command exited with ``code`` and said one ``sphflex: error:`` line, no traceback;
+    returns that line."""
+    assert res.exit_code == code, res.output
+    assert "Traceback" not in res.output and "internal error" not in res.output, res.output
+    lines = [ln for ln in res.output.splitlines() if ln.startswith("sphflex: error:")]
+    assert len(lines) == 1, res.output
+    return lines[0]
+
+
 def shared_path(*parts):
     p = os.path.join(SHARED, *parts)
     if not os.path.exists(p):

@@ -14,27 +14,12 @@ import sys
 
 import h5py
 import pytest
-from click.testing import CliRunner
 
-from sphflex.cli import main
 
-from ..conftest import CASES
+from ..conftest import CASES, one_line_error, sphflex
 
 DAMBREAK = os.path.join(CASES, "dambreak2d.xml")
 TINY = ["--dp", "0.05", "--tmax", "0.002", "--tout", "0.001"]
-
-
-def sphflex(*args):
-    return CliRunner().invoke(main, [str(a) for a in args])
-
-
-def one_line_error(res, code=2):
-    """The command exited with ``code`` and said one ``sphflex: error:`` line, no traceback."""
-    assert res.exit_code == code, res.output
-    assert "Traceback" not in res.output and "internal error" not in res.output, res.output
-    lines = [ln for ln in res.output.splitlines() if ln.startswith("sphflex: error:")]
-    assert len(lines) == 1, res.output
-    return lines[0]
 
 
 @pytest.fixture(scope="module")

@@ -12,28 +12,14 @@ import shutil
 import h5py
 import numpy as np
 import pytest
-from click.testing import CliRunner
 
-from sphflex.cli import main
 from sphflex.io.vtk import read_vtp
 
-from ...conftest import CASES
+from ...conftest import CASES, one_line_error, sphflex
 
 DAMBREAK = os.path.join(CASES, "dambreak2d.xml")
 TINY = ["--dp", "0.05", "--tmax", "0.002", "--tout", "0.001"]
 BOUND_MK = 10       # the tank's mk in the snapshots (mkbound 0 + fluidcount 9 + 1)
-
-
-def sphflex(*args):
-    return CliRunner().invoke(main, [str(a) for a in args])
-
-
-def error_line(res, code=2):
-    assert res.exit_code == code, res.output
-    assert "Traceback" not in res.output and "internal error" not in res.output, res.output
-    lines = [ln for ln in res.output.splitlines() if ln.startswith("sphflex: error:")]
-    assert len(lines) == 1, res.output
-    return lines[0]
 
 
 @pytest.fixture(scope="module")
@@ -98,7 +84,7 @@ def test_compressed_run_resumes(lzf_run, tmp_path):
 ])
 def test_bad_output_options(tmp_path, args, message):
     out = tmp_path / "run"
-    assert message in error_line(sphflex("run", DAMBREAK, *TINY, "--out", out, *args))
+    assert message in one_line_error(sphflex("run", DAMBREAK, *TINY, "--out", out, *args))
     assert not out.exists()
 
 
@@ -116,7 +102,7 @@ def test_measure_header_names_the_points(default_run, tmp_path):
 
 
 def test_measure_refuses_a_point_outside_the_domain(default_run, tmp_path):
-    line = error_line(sphflex("post", "measure", default_run, "--point", "10,0,10", "--out", tmp_path / "m.csv"))
+    line = one_line_error(sphflex("post", "measure", default_run, "--point", "10,0,10", "--out", tmp_path / "m.csv"))
     assert "point p0(x=10,y=0,z=10) is 8.139 m outside the simulation domain" in line
     assert "farther than 2h = 0.1414 m" in line and "--max-distance" in line
     assert not (tmp_path / "m.csv").exists()
@@ -140,7 +126,7 @@ def test_measure_warns_of_a_point_no_fluid_reached(default_run, tmp_path):
                   "--out", csv)
     assert res.exit_code == 0, res.output
     assert all(np.isnan(float(r.split(";")[1])) for r in csv.read_text().splitlines()[1:])
-    assert "expected a number or nan" in error_line(sphflex("post", "measure", default_run, "--point", "1,0,1",
+    assert "expected a number or nan" in one_line_error(sphflex("post", "measure", default_run, "--point", "1,0,1",
                                                             "--dry-value", "dry"))
 
 
@@ -151,14 +137,14 @@ def test_measure_refuses_a_run_without_fluid(default_run, tmp_path):
     with h5py.File(run / "hdf5" / "Part_0000.h5", "r+") as f:
         t = f["particles"]["type"]
         t[...] = np.zeros_like(t[...])
-    line = error_line(sphflex("post", "measure", run, "--point", "0.5,0,0.2"))
+    line = one_line_error(sphflex("post", "measure", run, "--point", "0.5,0,0.2"))
     assert f"{run} has no fluid particles" in line
     assert not (run / "measure.csv").exists()
 
 
 # -- post track ------------------------------------------------------------------------------------
 def test_track_refuses_a_far_point(default_run, tmp_path):
-    line = error_line(sphflex("post", "track", default_run, "--point", "10,0,10", "--out", tmp_path / "t.csv"))
+    line = one_line_error(sphflex("post", "track", default_run, "--point", "10,0,10", "--out", tmp_path / "t.csv"))
     assert "--point 10,0,10: the nearest particle" in line and "m away, farther than 2h = 0.1414 m" in line
     assert "--max-distance" in line and not (tmp_path / "t.csv").exists()
     res = sphflex("post", "track", default_run, "--point", "10,0,10", "--max-distance", "20",

@@ -65,18 +65,19 @@ def test_thin_plate_hit_by_dam_break(tmp_path):
 @pytest.mark.validation
 def test_light_plate_in_deep_oil_verlet(tmp_path):
     """DualSPHysics' deep rolling tank (a 4 mm plate of 1,100 kg/m^3 standing in 0.115 m of oil,
-    added mass about 19 times its own) at dp = 0.002 under its Verlet scheme, at one rate for
-    0.05 s and sub-stepped for 0.1 s. Measured before the fixes (docs/fsi.md): with the structure
+    added mass about 19 times its own) at dp = 0.002 under its Verlet scheme, at one rate and
+    sub-stepped for 0.05 s each. Measured before the fixes (docs/fsi.md): with the structure
     particles' density on the fluid's leapfrog the one-rate plate's kinetic energy grew x4 per
     0.01 s from t ~ 0.02 s (x64 by 0.05 s); with that fixed but the fluid force applied as a
     forward-Euler impulse it still grew, slowly at one rate (9.3e-5 J at 0.1 s, 6.4e-3 J at 0.2 s)
-    and fast sub-stepped (0.023 J at 0.04 s), which is the run that catches it. Now both stay at
-    ~1e-5 J and agree where they overlap. (The one-rate run is 2.8x the cost of the sub-stepped
-    one per simulated second: kept short for CI.)"""
+    and fast sub-stepped (0.023 J at 0.04 s, inside this run's 0.05 s), which is the run that
+    catches it. Now both stay at ~1e-5 J and agree. (The one-rate run is 2.8x the cost of the
+    sub-stepped one per simulated second: kept short for CI; the sub-stepped run went to 0.1 s
+    until the validation tier had to fit 40 minutes cold.)"""
     from ...conftest import CASES
 
     rows = {}
-    for sub, tmax in ((1, 0.05), (0, 0.1)):
+    for sub, tmax in ((1, 0.05), (0, 0.05)):
         case = open_case(os.path.join(CASES, "rollingtank_deep.xml"), dp=0.002)
         assert case.parameters["StepAlgorithm"] == 1
         out = tmp_path / f"run{sub}"
@@ -90,5 +91,6 @@ def test_light_plate_in_deep_oil_verlet(tmp_path):
         assert r["min_detF"].min() > 0.99
     assert info["structure_substeps"]["mean"] > 2          # sub-stepped really
     n = len(rows[1])
-    assert n == 6 and np.allclose(rows[0]["time"][:n], rows[1]["time"], atol=1e-4)   # snapshots: t_out + < 1 dt
-    assert np.allclose(rows[0]["strain"][1:n], rows[1]["strain"][1:], rtol=0.05)
+    assert n == 6 and len(rows[0]) == n
+    assert np.allclose(rows[0]["time"], rows[1]["time"], atol=1e-4)           # snapshots: t_out + < 1 dt
+    assert np.allclose(rows[0]["strain"][1:], rows[1]["strain"][1:], rtol=0.05)
