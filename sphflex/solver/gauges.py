@@ -38,7 +38,6 @@ from .neighbours import sort_by_cell
 from .physics import cpu as phys
 
 KINDS = {"swl": "Swl", "velocity": "Vel", "maxz": "MaxZ", "force": "Force"}
-COMMON = ("savevtkpart", "computedt", "computetime", "output", "outputdt", "outputtime")
 
 
 @njit(parallel=True)
@@ -198,13 +197,7 @@ class Gauge:
         self.where = Where(file=source, line=node["line"], element=kind)
         tout = case.parameters["TimeOut"] or 0.0
         tmax = math.inf       # "default: the whole simulation", including its last step past TimeMax
-        allowed = set(COMMON) | {"swl": {"masslimit", "pointdp", "point0", "point2"},
-                                 "velocity": {"point"},
-                                 "maxz": {"point0", "height", "distlimit"},
-                                 "force": {"target"}}[kind]
-        for ch in node["children"]:
-            if ch["tag"] not in allowed:
-                raise CaseError(f"unknown element <{ch['tag']}> in gauge <{kind}>", self.where, sorted(allowed))
+        # the elements and their numbers were checked when the case was read (sphflex.cases.gauges)
 
         def get(tag, attr="value", default=None):
             v = _raw_value(node, tag, attr)
@@ -318,9 +311,6 @@ class GaugeSystem:
             for ch in top["children"]:
                 if ch["tag"] == "default":
                     continue
-                if ch["tag"] not in KINDS:
-                    raise CaseError(f"gauge <{ch['tag']}> is not supported", Where(file=case.source, line=ch["line"],
-                                    element=ch["tag"]), sorted(KINDS))
                 if not _truthy(ch["attrs"].get("active", True)):
                     continue
                 self.gauges.append(Gauge(ch["tag"], ch, defaults, case, case.source))

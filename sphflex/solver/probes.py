@@ -33,42 +33,21 @@ import os
 
 import numpy as np
 
-from ..cases.model import TYPE_FLUID, TYPE_STRUCTURE
-from ..errors import CaseError, Where
+from ..cases.model import TYPE_STRUCTURE
 from ..io.atomic import write_text
 
 
 class Probe:
+    """One probe of the case: what to record and its rows. The ``<probe>`` tree was checked
+    when the case was read (:mod:`sphflex.cases.probes`), so it is taken as valid here."""
+
     def __init__(self, node, case):
-        self.where = Where(file=case.source, line=node["line"], element="probe")
         self.dim = case.dim
         attrs = node["attrs"]
-        allowed = {"name", "dt", "everysteps", "mk"}
-        bad = sorted(set(attrs) - allowed)
-        if bad:
-            raise CaseError(f"unknown attribute(s) {bad} of <probe>", self.where, sorted(allowed))
-        for ch in node["children"]:
-            if ch["tag"] not in ("point", "force"):
-                raise CaseError(f"unknown element <{ch['tag']}> in <probe>", self.where, ["force", "point"])
-        tags = {ch["tag"] for ch in node["children"]}
-        if len(tags) > 1:
-            raise CaseError("a <probe> holds <point> or <force> elements, not both", self.where)
-        self.kind = "force" if tags == {"force"} else "point"
-        if "name" not in attrs:
-            raise CaseError("a <probe> needs a name", self.where)
+        self.kind = "force" if any(ch["tag"] == "force" for ch in node["children"]) else "point"
         self.name = str(attrs["name"])
-        if not self.name.replace("_", "").replace("-", "").isalnum():
-            raise CaseError(f"probe name {self.name!r}: use letters, digits, '_' and '-' only", self.where)
-        has_dt, has_n = "dt" in attrs, "everysteps" in attrs
-        if has_dt == has_n:
-            raise CaseError("a <probe> needs exactly one of dt=\"seconds\" or everysteps=\"n\"", self.where)
-        try:
-            self.dt = float(attrs["dt"]) if has_dt else None
-            self.every = int(float(attrs["everysteps"])) if has_n else None
-        except (TypeError, ValueError):
-            raise CaseError("probe dt / everysteps must be numbers", self.where) from None
-        if (self.dt is not None and not self.dt > 0) or (self.every is not None and self.every < 1):
-            raise CaseError("probe dt must be positive and everysteps at least 1", self.where)
+        self.dt = float(attrs["dt"]) if "dt" in attrs else None
+        self.every = int(float(attrs["everysteps"])) if "everysteps" in attrs else None
         ps = case.particles
         self.rows = []
         self.next_t = 0.0
@@ -77,40 +56,17 @@ class Probe:
             self.forces = []
             for ch in node["children"]:
                 a = ch["attrs"]
-                try:
-                    mk = int(float(a["mk"]))
-                except (KeyError, TypeError, ValueError):
-                    raise CaseError("a <force> needs mk=\"number\" (a boundary or structure mk)", self.where) from None
+                mk = int(float(a["mk"]))
                 sel = np.nonzero(ps.mk == mk)[0]
-                if not len(sel) or (ps.type[sel] == TYPE_FLUID).any():
-                    raise CaseError(f"<force mk={mk}>: no boundary or structure particles of that mk", self.where,
-                                    sorted(set(ps.mk[ps.type != TYPE_FLUID].tolist())))
-                try:
-                    center = (np.array([float(a[k]) for k in "xyz"]) if any(k in a for k in "xyz")
-                              else ps.pos[sel].mean(axis=0))
-                except (KeyError, TypeError, ValueError):
-                    raise CaseError("<force> x, y, z (the moment centre) must all be numbers", self.where) from None
+                center = (np.array([float(a[k]) for k in "xyz"]) if any(k in a for k in "xyz")
+                          else ps.pos[sel].mean(axis=0))
                 self.forces.append((mk, center))
             return
-        pts = []
-        for ch in node["children"]:
-            try:
-                pts.append([float(ch["attrs"].get(k, 0.0)) for k in "xyz"])
-            except (TypeError, ValueError):
-                raise CaseError("probe <point> needs numeric x, y, z", self.where) from None
-        if not pts:
-            raise CaseError("a <probe> needs at least one <point x y z>", self.where)
-        self.points = np.array(pts)
+        self.points = np.array([[float(ch["attrs"].get(k, 0.0)) for k in "xyz"] for ch in node["children"]])
         if "mk" in attrs:
-            mk = int(float(attrs["mk"]))
-            cand = np.nonzero(ps.mk == mk)[0]
-            if not len(cand):
-                raise CaseError(f"probe mk={mk} has no particles", self.where, sorted(set(ps.mk.tolist())))
+            cand = np.nonzero(ps.mk == int(float(attrs["mk"])))[0]
         else:
             cand = np.nonzero(ps.type == TYPE_STRUCTURE)[0]
-            if not len(cand):
-                raise CaseError("the case has no flexible structure for this probe to follow; give mk=...",
-                                self.where)
         d = np.linalg.norm(ps.pos[cand][None, :, :] - self.points[:, None, :], axis=2)
         self.ids = cand[np.argmin(d, axis=1)]
         self.x0 = ps.pos[self.ids].copy()
@@ -156,15 +112,7 @@ class ProbeSystem:
         self.sim = sim
         self.probes = []
         for top in case.special.get("probes", []):
-            for ch in top["children"]:
-                if ch["tag"] != "probe":
-                    raise CaseError(f"unknown element <{ch['tag']}> in <probes>",
-                                    Where(file=case.source, line=ch["line"], element=ch["tag"]), ["probe"])
-                self.probes.append(Probe(ch, case))
-        names = [p.name for p in self.probes]
-        dup = sorted({n for n in names if names.count(n) > 1})
-        if dup:
-            raise CaseError(f"probe names must be unique: {dup}", Where(file=case.source, element="probes"))
+            self.probes += [Probe(ch, case) for ch in top["children"]]
 
     def __len__(self):
         return len(self.probes)
