@@ -15,7 +15,7 @@ import sys
 import click
 
 from . import __version__
-from .errors import EXIT_INPUT, CaseError, OutputError, SphflexError
+from .errors import EXIT_INPUT, CaseError, OutputError, RunUnstable, SphflexError
 
 EXIT_INTERNAL = 70
 #: system errors that are about the machine (a full or read-only disk, a path under a file),
@@ -155,9 +155,11 @@ def _default_out(case):
               help="structure sub-steps per fluid step (replaces FlexStrucSubsteps: 1 one rate, N at most N, 0 auto)")
 @click.option("--resume", is_flag=True,
               help="continue the run in --out from its last output (restart.h5), e.g. with a larger --tmax")
+@click.option("--plot", "plot_records", is_flag=True,
+              help="at the end of the run, write the figures of its records (as `sphflex post plot`)")
 @_guard
 def run(case, out, tmax, tout, threads, backend, precision, dp, variables, overwrite, no_vtk, vtk_every, vtk_only,
-        compress, substeps, resume):
+        compress, substeps, resume, plot_records):
     """Run CASE (a *_Def.xml, or a gencase .h5) and write a run directory.
 
     The run directory holds run.log, summary.csv, run.json, vtk/ (.vtp + .pvd) and hdf5/
@@ -171,6 +173,10 @@ def run(case, out, tmax, tout, threads, backend, precision, dp, variables, overw
     from .runner import run as run_case
 
     check_times(tmax, tout)     # before the particles are generated
+    if plot_records:
+        from .post.plot import _matplotlib
+
+        _matplotlib()           # a missing [plot] extra is said before the run, not after it
     c = open_case(case, dp=dp, variables=list(variables))
     out = out or _default_out(case)
     _terminate_as_interrupt()
@@ -179,9 +185,16 @@ def run(case, out, tmax, tout, threads, backend, precision, dp, variables, overw
                             substeps=substeps, no_vtk=no_vtk, vtk_every=vtk_every, vtk_only=vtk_only,
                             compress=compress)
     try:
-        run_case(c, out, tmax=tmax, tout=tout, threads=threads, precision=precision, backend=backend,
-                 overwrite=overwrite, vtk=not no_vtk, echo=_PipeEcho(), progress=progress, substeps=substeps,
-                 resume=resume, vtk_every=vtk_every, vtk_only=vtk_only, compress=compress)
+        try:
+            run_case(c, out, tmax=tmax, tout=tout, threads=threads, precision=precision, backend=backend,
+                     overwrite=overwrite, vtk=not no_vtk, echo=_PipeEcho(), progress=progress, substeps=substeps,
+                     resume=resume, vtk_every=vtk_every, vtk_only=vtk_only, compress=compress)
+        except RunUnstable:
+            if plot_records:     # the records up to the instability are what a user looks at first
+                _plot_after_run(out)
+            raise
+        if plot_records:
+            _plot_after_run(out)
     except KeyboardInterrupt:
         click.echo(f"sphflex: interrupted; {_continue_hint(out, again)}", err=True)
         sys.exit(130)
@@ -190,6 +203,25 @@ def run(case, out, tmax, tout, threads, backend, precision, dp, variables, overw
             raise
         raise OutputError(f"{exc}; {_continue_hint(out, again, 'after freeing space or fixing the folder, ')}") \
             from None
+
+
+def _plot_after_run(out):
+    """``run --plot``: the record figures, named in the run's last lines and in run.json."""
+    import json
+
+    from .io.atomic import write_text
+    from .post.plot import plot_run
+
+    res = plot_run(out)
+    path = os.path.join(out, "run.json")
+    try:
+        with open(path, encoding="utf-8") as fh:
+            meta = json.load(fh)
+        meta["plots"] = [os.path.relpath(f, out) for f in res["files"]]
+        write_text(path, json.dumps(meta, indent=1, default=str) + "\n")
+    except (OSError, ValueError):
+        pass
+    click.echo("plots: " + ", ".join(os.path.relpath(f, out) for f in res["files"]))
 
 
 def _resume_command(case, out, dp=None, variables=(), tmax=None, tout=None, precision="float64", substeps=None,
@@ -349,6 +381,92 @@ def forces(run_dir, mk, center, out):
     ctr = parse_points(None, [center])[0] if center else None
     path, rows = forces_run(run_dir, mk, out or os.path.join(run_dir, f"forces_mk{mk}.csv"), center=ctr)
     click.echo(f"wrote {path}: {len(rows)} times")
+
+
+def _pairs(text, option, kind=float, count=2):
+    """``"A,B"`` as a tuple of ``count`` values, or a one-line error naming the option."""
+    try:
+        vals = tuple(kind(v) for v in text.replace(":", ",").split(","))
+    except ValueError:
+        vals = ()
+    if len(vals) != count:
+        raise CaseError(f"{option} {text!r}: expected {count} comma-separated numbers")
+    return vals
+
+
+@post.command()
+@click.argument("run_dir", type=click.Path(file_okay=False))
+@click.option("--out", "out", type=click.Path(file_okay=False), default=None,
+              help="folder for the figures (default: RUN_DIR/plots)")
+@click.option("--format", "fmt", type=click.Choice(["png", "svg"]), default="png", show_default=True)
+@click.option("--reference", type=click.Path(dir_okay=False), default=None, metavar="FILE",
+              help="reference series (CSV: time, then columns; # comments) to overlay and compare as "
+                   "mean +- amplitude [frequency]")
+@click.option("--compare", "compare", multiple=True, metavar="REF=COLUMN",
+              help="pair a reference column with a record column by hand (e.g. uy=uz_0); repeat for several")
+@click.option("--from", "t_start", type=float, default=0.0, show_default=True, metavar="T",
+              help="compare from time T [s] on (drop the start-up)")
+@_guard
+def plot(run_dir, out, fmt, reference, compare, t_start):
+    """Figures of every record of RUN_DIR: the run table, gauges, probes, flexible bodies."""
+    from .post.plot import plot_run
+
+    pairs = {}
+    for item in compare:
+        ref, sep, col = item.partition("=")
+        if not sep or not ref or not col:
+            raise CaseError(f"--compare {item!r}: expected REF=COLUMN, e.g. uy=uz_0")
+        pairs[ref.strip()] = col.strip()
+    if compare and not reference:
+        raise CaseError("--compare needs --reference FILE")
+    res = plot_run(run_dir, out_dir=out, fmt=fmt, reference=reference, compare=pairs or None, t_start=t_start,
+                   echo=click.echo)
+    click.echo(f"{len(res['files'])} figure(s) in {os.path.dirname(res['files'][0]) if res['files'] else out}")
+
+
+@post.command()
+@click.argument("run_dir", type=click.Path(file_okay=False))
+@click.option("--field", default="speed", show_default=True,
+              help="colour by: speed, press, rho, vonmises, disp, detF (see docs/post.md)")
+@click.option("--range", "value_range", default=None, metavar="LO,HI",
+              help="colour range (default: the field's range over the whole run)")
+@click.option("--every", type=int, default=1, show_default=True, metavar="N", help="every Nth snapshot")
+@click.option("--window", default=None, metavar="T0,T1", help="only snapshots with T0 <= t <= T1 [s]")
+@click.option("--size", default="1280x720", show_default=True, metavar="WxH", help="frame size in pixels")
+@click.option("--out", "out", type=click.Path(file_okay=False), default=None,
+              help="folder for the frames (default: RUN_DIR/frames)")
+@click.option("--movie", default=None, type=click.Path(dir_okay=False), metavar="FILE.mp4|FILE.gif",
+              help="also write the frames as a movie")
+@click.option("--fps", type=float, default=10.0, show_default=True, help="movie frames per second")
+@click.option("--slice", "slice_", default=None, metavar="AXIS=VALUE",
+              help="3-D: show the particles on one side of the plane AXIS=VALUE (e.g. y=0.3)")
+@_guard
+def render(run_dir, field, value_range, every, window, size, out, movie, fps, slice_):
+    """Frames of the particles of RUN_DIR coloured by a field (PNG), and a movie."""
+    from .post.render import render_run
+
+    if every < 1:
+        raise CaseError(f"--every {every}: expected 1 or more")
+    rng = _pairs(value_range, "--range") if value_range else None
+    win = _pairs(window, "--window") if window else None
+    try:
+        w, h = (int(v) for v in size.lower().split("x"))
+    except ValueError:
+        raise CaseError(f"--size {size!r}: expected WIDTHxHEIGHT, e.g. 1280x720") from None
+    if not (16 <= w <= 8192 and 16 <= h <= 8192):
+        raise CaseError(f"--size {size}: width and height between 16 and 8192 pixels")
+    axis = at = None
+    if slice_:
+        axis, sep, val = slice_.partition("=")
+        axis = axis.strip().lower()
+        if not sep or axis not in ("x", "y", "z"):
+            raise CaseError(f"--slice {slice_!r}: expected x=VALUE, y=VALUE or z=VALUE")
+        at = _pairs(val, "--slice", count=1)[0]
+    res = render_run(run_dir, field=field, every=every, window=win, value_range=rng, size=(w, h), out_dir=out,
+                     movie=movie, fps=fps, slice_axis=axis, slice_at=at, echo=click.echo)
+    lo, hi = res["range"]
+    click.echo(f"{res['frames']} frame(s) of {res['field']} [{res['units']}] in range {lo:.4g}..{hi:.4g}, "
+               f"{res['seconds']:.1f} s" + (f"; movie {res['movie']}" if res.get("movie") else ""))
 
 
 if __name__ == "__main__":  # pragma: no cover

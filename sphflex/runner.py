@@ -159,6 +159,7 @@ def run(case, out_dir, tmax=None, tout=None, threads=None, precision="float64", 
         "precision": str(sim.dtype), "threads": sim.threads, "threading_layer": None,
         "git_revision": _git_revision(), "python": sys.version.split()[0], "platform": platform.platform(),
         "versions": _versions(), "tmax": tmax, "tout": tout, "particles": case.np,
+        "dim": int(case.constants.dim), "dp": float(case.constants.dp),
         "scene": [o.name for o in sim.scene.operators], "status": "running",
         "output": {"vtk": vtk, "vtk_every": int(vtk_every), "vtk_only": list(vtk_only or ()), "compress": compress},
     }
