@@ -85,7 +85,8 @@ def panels(rec: Record):
         c = next((c for c in rec.columns if _base(c.name)[0] not in skip), None)
         if c is not None:
             groups[_base(c.name)[0]] = [c]
-    return [(b, cols, False) for b, cols in groups.items()]
+    order = list(dict.fromkeys(_base(c.name)[0] for c in rec.columns))     # as the header lists them
+    return [(b, groups[b], False) for b in order if b in groups]
 
 
 def _title(rec: Record):
