@@ -427,46 +427,51 @@ def plot(run_dir, out, fmt, reference, compare, t_start):
 @post.command()
 @click.argument("run_dir", type=click.Path(file_okay=False))
 @click.option("--field", default="speed", show_default=True,
-              help="colour by: speed, press, rho, vonmises, disp, detF (see docs/post.md)")
+              help="colour by: speed, velx, vely, velz, press, rho (the fluid); vonmises, disp, dispx, dispy, "
+                   "dispz, detF (the structure)")
 @click.option("--range", "value_range", default=None, metavar="LO,HI",
-              help="colour range (default: the field's range over the whole run)")
+              help="colour range (default: the field's range over all the rendered snapshots)")
 @click.option("--every", type=int, default=1, show_default=True, metavar="N", help="every Nth snapshot")
 @click.option("--window", default=None, metavar="T0,T1", help="only snapshots with T0 <= t <= T1 [s]")
 @click.option("--size", default="1280x720", show_default=True, metavar="WxH", help="frame size in pixels")
 @click.option("--out", "out", type=click.Path(file_okay=False), default=None,
               help="folder for the frames (default: RUN_DIR/frames)")
+@click.option("--format", "fmt", type=click.Choice(["png", "jpg", "none"]), default="png", show_default=True,
+              help="frame files; none: a movie only")
 @click.option("--movie", default=None, type=click.Path(dir_okay=False), metavar="FILE.mp4|FILE.gif",
               help="also write the frames as a movie")
 @click.option("--fps", type=float, default=10.0, show_default=True, help="movie frames per second")
-@click.option("--slice", "slice_", default=None, metavar="AXIS=VALUE",
-              help="3-D: show the particles on one side of the plane AXIS=VALUE (e.g. y=0.3)")
+@click.option("--cmap", default="viridis", show_default=True, help="matplotlib colormap (turbo, plasma, coolwarm, ...)")
+@click.option("--view", default=None, metavar="XMIN,XMAX,ZMIN,ZMAX", help="2-D: the part of the domain to show [m]")
+@click.option("--slice", "slice_", default=None, metavar="AXIS=VALUE|AXIS=LO,HI",
+              help="3-D: the particles beyond the plane AXIS=VALUE (x, y: above it; z: below it), or in the "
+                   "slab LO <= AXIS <= HI (e.g. y=0.3 or y=0.28,0.32)")
 @_guard
-def render(run_dir, field, value_range, every, window, size, out, movie, fps, slice_):
-    """Frames of the particles of RUN_DIR coloured by a field (PNG), and a movie."""
+def render(run_dir, field, value_range, every, window, size, out, fmt, movie, fps, cmap, view, slice_):
+    """Frames of the particles of RUN_DIR coloured by a field, and a movie (needs the [plot] extra)."""
     from .post.render import render_run
 
-    if every < 1:
-        raise CaseError(f"--every {every}: expected 1 or more")
     rng = _pairs(value_range, "--range") if value_range else None
     win = _pairs(window, "--window") if window else None
+    box = _pairs(view, "--view", count=4) if view else None
     try:
         w, h = (int(v) for v in size.lower().split("x"))
     except ValueError:
         raise CaseError(f"--size {size!r}: expected WIDTHxHEIGHT, e.g. 1280x720") from None
-    if not (16 <= w <= 8192 and 16 <= h <= 8192):
-        raise CaseError(f"--size {size}: width and height between 16 and 8192 pixels")
     axis = at = None
     if slice_:
         axis, sep, val = slice_.partition("=")
         axis = axis.strip().lower()
         if not sep or axis not in ("x", "y", "z"):
-            raise CaseError(f"--slice {slice_!r}: expected x=VALUE, y=VALUE or z=VALUE")
-        at = _pairs(val, "--slice", count=1)[0]
-    res = render_run(run_dir, field=field, every=every, window=win, value_range=rng, size=(w, h), out_dir=out,
-                     movie=movie, fps=fps, slice_axis=axis, slice_at=at, echo=click.echo)
+            raise CaseError(f"--slice {slice_!r}: expected x=VALUE, y=VALUE or z=VALUE, or AXIS=LO,HI")
+        at = _pairs(val, "--slice", count=2) if "," in val else _pairs(val, "--slice", count=1)[0]
+    res = render_run(run_dir, field=field, every=every, window=win, view=box, value_range=rng, size=(w, h),
+                     out_dir=out, movie=movie, fps=fps, fmt=None if fmt == "none" else fmt, slice_axis=axis,
+                     slice_at=at, cmap=cmap, echo=click.echo)
     lo, hi = res["range"]
-    click.echo(f"{res['frames']} frame(s) of {res['field']} [{res['units']}] in range {lo:.4g}..{hi:.4g}, "
-               f"{res['seconds']:.1f} s" + (f"; movie {res['movie']}" if res.get("movie") else ""))
+    where = f" in {os.path.dirname(res['files'][0])}" if res["files"] else ""
+    click.echo(f"{res['frames']} frame(s) of {res['field']} [{res['units']}] in range {lo:.4g}..{hi:.4g}{where}, "
+               f"{res['seconds']:.1f} s ({res['fps']:.1f} frames/s)" + (f"; movie {res['movie']}" if res["movie"] else ""))
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -717,8 +717,8 @@ def render_run(run_dir, field="speed", every=1, window=None, view=None, value_ra
     -------
     dict with ``files`` (frame paths), ``movie`` (path or None), ``range`` (lo, hi),
     ``field``, ``label``, ``units``, ``frames`` (count), ``parts``, ``times``, ``seconds``
-    (wall time), ``fps`` (frames per wall second), ``timings`` (seconds in read, raster,
-    decorate, encode, movie), ``size``, ``dim``; for 2-D also ``transform`` = (x0, z0, ppm,
+    (wall time), ``fps`` (frames per wall second), ``timings`` (seconds in read, setup (the
+    figure's fixed layout, once), raster, decorate, encode, movie), ``size``, ``dim``; for 2-D also ``transform`` = (x0, z0, ppm,
     col0, row0), ``view`` (the world box of the axes) and ``colorbar_box`` (see
     :class:`Frames2D`; use :func:`world_to_pixel`); for 3-D those three are None.
     """
@@ -780,7 +780,7 @@ def render_run(run_dir, field="speed", every=1, window=None, view=None, value_ra
         _vtk_offscreen()
 
     # pass 1: the colour range and the extents, over the snapshots to render
-    timings = {"read": 0.0, "raster": 0.0, "decorate": 0.0, "encode": 0.0, "movie": 0.0}
+    timings = {"read": 0.0, "setup": 0.0, "raster": 0.0, "decorate": 0.0, "encode": 0.0, "movie": 0.0}
     t0 = _time.perf_counter()
     lo = hi = None
     cached = 0
@@ -823,6 +823,7 @@ def render_run(run_dir, field="speed", every=1, window=None, view=None, value_ra
         data_range = None
     title = f"{case}: {fld.label}"
     tfmt = _time_format(snaps)
+    t0 = _time.perf_counter()
     if dim == 2:
         extent = _extent2d(snaps, dp, view)
         frames = Frames2D((W, H), extent, dp, fld, coloured, lo, hi, colormap, title, tfmt)
@@ -830,6 +831,7 @@ def render_run(run_dir, field="speed", every=1, window=None, view=None, value_ra
         blo = np.min([s.bbox[0] for s in snaps], axis=0)
         bhi = np.max([s.bbox[1] for s in snaps], axis=0)
         frames = Frames3D((W, H), (blo, bhi), dp, fld, coloured, lo, hi, colormap, title, tfmt, clip)
+    timings["setup"] = _time.perf_counter() - t0
     units = f" {fld.units}" if fld.units != "-" else ""
     say(f"render {field} of {case} ({dim}-D): {len(snaps)} snapshot(s), t = {snaps[0].time:.6g} .. "
         f"{snaps[-1].time:.6g} s, colour range {lo:.6g} .. {hi:.6g}{units}"
