@@ -301,3 +301,20 @@ def test_3d_frame_offscreen(run3d, tmp_path):
     # the structure in its plain colour, shaded
     red = (img[..., 0] > 120) & (img[..., 1] < 60) & (img[..., 2] < 60)
     assert red.sum() > 100
+
+
+def test_missing_plot_extra_names_it(run2d, tmp_path, monkeypatch):
+    import sys
+
+    for name in ("matplotlib", "imageio_ffmpeg"):
+        with monkeypatch.context() as m:
+            m.setitem(sys.modules, name, None)         # as if not installed: import raises ImportError
+            kw = {"movie": str(tmp_path / "m.mp4"), "fmt": None} if name == "imageio_ffmpeg" else {}
+            with pytest.raises(CaseError, match=r'pip install "sphflex\[plot\]"'):
+                R.render_run(run2d["dir"], out_dir=str(tmp_path), **kw)
+    with monkeypatch.context() as m:
+        m.setitem(sys.modules, "matplotlib", None)
+        p = sphflex("post", "plot", run2d["dir"])
+        assert 'pip install "sphflex[plot]"' in one_line_error(p)
+        p = sphflex("post", "render", run2d["dir"], "--out", str(tmp_path / "e"))
+        assert 'pip install "sphflex[plot]"' in one_line_error(p)
