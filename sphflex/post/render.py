@@ -239,7 +239,8 @@ class Frames2D:
         self.lo, self.hi, self.time_format = lo, hi, time_format
         fs = min(16.0, max(6.0, 11.0 * min(W / 1280, H / 720)))        # font size [pt]
         u = fs * DPI / 72.0                                              # ... [px]
-        top, bottom, left = round(3.4 * u), round(3.3 * u), round(4.6 * u)
+        ticks = 10.0 * DPI / 72.0       # tick length and label pad: fixed in points, not scaled with fs
+        top, bottom, left = round(3.4 * u), round(2.4 * u + ticks), round(3.6 * u + ticks)
         gap, bar_w, right = round(1.2 * u), max(4, round(1.3 * u)), round(9.5 * u)
         avail_w, avail_h = W - left - right, H - top - bottom
         if avail_w < 16 or avail_h < 16:
