@@ -312,6 +312,41 @@ def _progress_bar():
     return show
 
 
+@main.command()
+@click.argument("study_file", type=click.Path(dir_okay=False))
+@click.option("--out", type=click.Path(file_okay=False), default=None,
+              help="study folder (default: ./<name>_study): runs/, logs/, study.csv, study.md, study_error.png")
+@click.option("--executor", type=click.Choice(["local", "dask", "slurm"]), default="local", show_default=True,
+              help="local: a process per run on this machine; dask: dask.distributed (a LocalCluster, "
+                   "--scheduler, or [dask.jobqueue]); slurm: a job array through sbatch")
+@click.option("--jobs", type=int, default=None, metavar="N",
+              help="runs at a time (default: cores / threads per run)")
+@click.option("--resume", is_flag=True, help="keep finished runs, resume interrupted ones, start the rest")
+@click.option("--overwrite", is_flag=True, help="remove the study folder's runs and start again")
+@click.option("--report", "report_only", is_flag=True, help="run nothing: tabulate the runs in --out")
+@click.option("--dry-run", is_flag=True, help="print the run commands (slurm: the job script) and run nothing")
+@click.option("--scheduler", default=None, metavar="ADDRESS", help="dask: a running scheduler, e.g. tcp://host:8786")
+@_guard
+def study(study_file, out, executor, jobs, resume, overwrite, report_only, dry_run, scheduler):
+    """Run a grid of runs of one case (STUDY_FILE, TOML) and tabulate error against wall time.
+
+    See docs/study.md for the file format. Each run is an ordinary `sphflex run` in
+    OUT/runs/; a failed run is reported in the table and does not stop the others.
+    """
+    from .study import load_study, run_study
+
+    if resume and overwrite:
+        raise CaseError("--resume and --overwrite: choose one")
+    spec = load_study(study_file)
+    res = run_study(spec, out_dir=out, executor=executor, jobs=jobs, resume=resume, overwrite=overwrite,
+                    report_only=report_only, dry_run=dry_run, scheduler=scheduler, echo=click.echo)
+    rows = res.get("rows")
+    if rows is not None and any(r["status"] != "finished" for r in rows):
+        bad = [r["run"] for r in rows if r["status"] != "finished"]
+        click.echo(f"{len(bad)} of {len(rows)} run(s) not finished: {', '.join(bad)}", err=True)
+        sys.exit(1)
+
+
 @main.group()
 def post():
     """Post-processing of a finished run directory."""
