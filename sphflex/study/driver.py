@@ -30,9 +30,10 @@ CLUSTER_HINT = 'install the cluster extras: pip install "sphflex[cluster]"'
 # ------------------------------------------------------------------------------------ the case
 
 
-def prepare_case(study, out_dir):
+def prepare_case(study, out_dir, write=True):
     """The case file the runs use: the study's case, or an edited copy in ``OUT/case/`` when the
-    study sets constants or adds probes (edited with lxml, written atomically)."""
+    study sets constants or adds probes (edited with lxml, written atomically; with
+    ``write=False`` only checked and named)."""
     if not study.constants and not study.probes:
         return study.case
     from lxml import etree
@@ -66,9 +67,10 @@ def prepare_case(study, out_dir):
             for x, y, z in p["points"]:
                 etree.SubElement(el, "point", x=repr(float(x)), y=repr(float(y)), z=repr(float(z)))
     folder = os.path.join(out_dir, "case")
-    os.makedirs(folder, exist_ok=True)
     path = os.path.join(folder, os.path.basename(study.case))
-    write_text(path, etree.tostring(tree, xml_declaration=True, encoding="UTF-8").decode())
+    if write:
+        os.makedirs(folder, exist_ok=True)
+        write_text(path, etree.tostring(tree, xml_declaration=True, encoding="UTF-8").decode())
     return path
 
 
@@ -238,13 +240,14 @@ def run_study(study, out_dir=None, executor="local", jobs=None, resume=False, ov
         if not os.path.exists(meta_path):
             raise CaseError(f"--overwrite: {out_dir} is not a study folder (no study.json); not removing it")
         shutil.rmtree(out_dir)
-    writable_dir(out_dir)
+    if not dry_run:
+        writable_dir(out_dir)
     meta = {"study": study.name, "file": os.path.abspath(study.path), "legs": {}}
     if os.path.exists(meta_path):
         with open(meta_path, encoding="utf-8") as fh:
             old = json.load(fh)
         meta["legs"] = old.get("legs", {})
-    case_path = prepare_case(study, out_dir)
+    case_path = prepare_case(study, out_dir, write=not dry_run)
 
     tasks, skipped = [], []
     for p in points:

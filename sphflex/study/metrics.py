@@ -8,6 +8,7 @@ import os
 import numpy as np
 
 from ..errors import CaseError
+from ..post.analytic import whole_period_mean
 from ..post.periodic import mean_amplitude_frequency
 from ..post.records import read_csv, read_reference
 
@@ -33,6 +34,8 @@ def statistic(metric, t, y, t_end=None):
             return float(mean_amplitude_frequency(t, y, metric.t_from)[PERIODIC_INDEX[s]])
         except ValueError:
             return math.nan
+    if s == "period_mean":      # over whole periods after t_from; the plain mean below one period
+        return float(whole_period_mean(t, y, metric.t_from)[0])
     if s == "value_at":
         if metric.at < t[0] - 1e-9 or metric.at > t[-1] + 1e-9:
             return math.nan

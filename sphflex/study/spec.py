@@ -27,6 +27,7 @@
     record = "probes/A.csv"              # a record of the run folder
     column = "uz_0"
     stat = "amplitude"                   # mean, amplitude, frequency (REFERENCE_DATA.md 1.1),
+                                         # period_mean (the mean over whole oscillation periods),
                                          # value_at (at = T), time_average (window = [T0, T1]),
                                          # min, max, final
     reference = { file = "csm3_turek_featflow.csv", column = "uy" }   # the same statistic of a
@@ -50,7 +51,7 @@ try:
 except ImportError:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
-STATS = ("mean", "amplitude", "frequency", "value_at", "time_average", "min", "max", "final")
+STATS = ("mean", "amplitude", "frequency", "period_mean", "value_at", "time_average", "min", "max", "final")
 PERIODIC = ("mean", "amplitude", "frequency")
 OPTIONS = ("dp", "precision", "substeps")       # grid keys that are `sphflex run` options
 PRECISIONS = ("float64", "float32")
