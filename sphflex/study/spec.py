@@ -132,7 +132,7 @@ class _Reader:
         self.path = path
 
     def error(self, table, message, accepted=None):
-        return CaseError(message, Where(self.path, element=table), accepted)
+        return CaseError(f"[{table}]: {message}", Where(self.path), accepted)
 
     def table(self, data, name, required=False):
         v = data.get(name)
@@ -231,7 +231,7 @@ def load_study(path) -> Study:
             raise r.error("grid", f"{k!r}: not a variable or option name")
         if not isinstance(vals, list) or not vals:
             raise r.error("grid", f"{k} must be a non-empty list of values, e.g. {k} = [4, 8, 16]")
-        if len(set(map(repr, vals))) != len(vals):
+        if mode != "zip" and len(set(map(repr, vals))) != len(vals):
             raise r.error("grid", f"{k} = {vals!r}: a value is repeated")
         for v in vals:
             _check_value(r, "grid", k, v)
@@ -246,6 +246,10 @@ def load_study(path) -> Study:
     if mode == "zip" and len({len(v) for v in grid.values()}) > 1:
         raise r.error("grid", "mode = \"zip\" pairs the lists: they must have the same length "
                       f"({', '.join(f'{k}: {len(v)}' for k, v in grid.items())})")
+    if mode == "zip" and grid:
+        rows = list(zip(*grid.values()))
+        if len(set(map(repr, rows))) != len(rows):
+            raise r.error("grid", "mode = \"zip\": two runs have the same values")
 
     metrics = []
     raw = data.get("metric", [])
