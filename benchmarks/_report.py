@@ -44,16 +44,3 @@ def replace_section(page: str, name: str, body: str):
         fh.write(text)
     os.replace(tmp, path)
     return path
-
-
-def save_error_plot(fig, ax, ylabel: str, name: str):
-    """Finish an error-against-wall-time plot and write it to docs/figures/NAME."""
-    ax.set_xlabel("wall time [s] (2 cores)")
-    ax.set_ylabel(ylabel)
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    os.makedirs(os.path.join(ROOT, "docs", "figures"), exist_ok=True)
-    path = os.path.join(ROOT, "docs", "figures", name)
-    fig.savefig(path, dpi=120)
-    return path

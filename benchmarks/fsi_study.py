@@ -1,17 +1,12 @@
-"""Fluid-structure interaction studies: accuracy against cost, engine speed, long FSI runs.
+"""Fluid-structure interaction studies: engine speed and long FSI runs (the accuracy-against-cost
+studies are study files now: cases/studies/, run by benchmarks/accuracy_studies.py).
 
-    python benchmarks/fsi_study.py hydrostatic [--across 5 10 20] [--standard 5] [--tmax 0.21]
     python benchmarks/fsi_study.py speed [--tmax 0.004]
     python benchmarks/fsi_study.py dambreak [--tmax 1.0] [--substeps 0]
     python benchmarks/fsi_study.py rollingtank deep|hanging [--tmax 5] [--substeps 0] [--dp D]
     (dambreak / rollingtank: --out DIR keeps the run; --report-only reports on a run in DIR;
      --resume continues the run in DIR from its last output, e.g. in legs over several sessions)
 
-``hydrostatic``: the hydrostatic water column on an elastic plate (cases/hydrostatic_plate.xml),
-in its CI-scaled form (tests/fsi_cases.py) at several resolutions, plus rows for the first-order
-gradient, the single-rate scheme and (``--standard N``) the standard aluminium case at N across:
-mid-span deflection averaged over whole periods against Euler-Bernoulli (and with the Timoshenko
-shear term), wall time -> docs/accuracy.md.
 ``speed``: DualSPHysics' CaseDambreak2D_FSI_DBC (29,001 particles) for ``--tmax`` seconds with 1 and
 2 threads, one rate and sub-stepped -> docs/performance.md.
 ``dambreak`` / ``rollingtank``: the DualSPHysics cases unmodified to the end: tip displacement
@@ -32,7 +27,7 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 sys.path.insert(0, os.path.dirname(HERE))
-from _report import ROOT, machine, replace_section, save_error_plot  # noqa: E402
+from _report import ROOT, machine, replace_section  # noqa: E402
 
 CASES = os.path.join(ROOT, "cases")      # DualSPHysics' FSI examples, copied unmodified
 
@@ -64,101 +59,6 @@ def one(**args):
     return info
 
 
-# -- hydrostatic plate --------------------------------------------------------------------------
-def hydrostatic(args):
-    from sphflex.post.analytic import hydrostatic_plate_deflection, whole_period_mean
-    from tests.fsi_cases import HYDRO_CI, hydro_vars, hydrostatic_plate
-
-    rows = []
-    with tempfile.TemporaryDirectory() as tmp:
-        ci = hydrostatic_plate(os.path.join(tmp, "hydro_ci_Def.xml"))
-        std = os.path.join(ROOT, "cases", "hydrostatic_plate.xml")
-        runs = [("scaled", n, 2, 0, 2) for n in args.across]
-        runs += [("scaled", 10, 1, 0, 2), ("scaled", 5, 2, 1, 2)]
-        runs += [("standard", n, 2, 0, 2) for n in args.standard]
-        for kind, n, grad, sub, ddt in runs:
-            out = os.path.join(tmp, f"{kind}{n}_{grad}_{sub}")
-            if kind == "scaled":
-                xml, v, tmax = ci, hydro_vars(across=n, gradient=grad, ddt=ddt), args.tmax
-                geo = HYDRO_CI
-            else:
-                xml, v, tmax = std, {"across": str(n), "gradient": str(grad), "ddt": str(ddt)}, 0.5
-                geo = {"L": 1.0, "T": 0.05, "H": 2.0, "E": 67.5e9, "rhos": 2700.0, "nu": 0.3}
-            info = one(xml=xml, vars=v, tmax=tmax, tout=tmax, out=out, substeps=sub)
-            p = np.genfromtxt(os.path.join(out, "probes", "mid.csv"), delimiter=";", names=True)
-            w, periods = whole_period_mean(p["time_s"], p["uz_0_m"], t_start=0.02 if kind == "scaled" else 0.1)
-            ref = hydrostatic_plate_deflection(geo["E"], geo["nu"], geo["T"], geo["L"], geo["H"], rhos=geo["rhos"])
-            refs = hydrostatic_plate_deflection(geo["E"], geo["nu"], geo["T"], geo["L"], geo["H"], rhos=geo["rhos"],
-                                                shear=True)
-            fe = _fe_reference(geo)
-            r = dict(kind=kind, n=n, grad=grad, sub=sub, particles=info["particles"], steps=info["steps"],
-                     wall=info["wall"], tmax=tmax, w=w, periods=periods, err=100 * (w / ref - 1),
-                     errs=100 * (w / refs - 1), efe=100 * (w / fe - 1) if fe else float("nan"),
-                     compile=info["timings"]["first_step_s"])
-            rows.append(r)
-            print(f"{kind} {n} across, gradient {grad}, substeps {sub or 'auto'}: {info['particles']} particles, "
-                  f"{info['steps']} steps, {r['wall']:.1f} s; w = {w:.4e} m ({periods} periods): "
-                  f"{r['err']:+.2f} % vs Euler-Bernoulli, {r['errs']:+.2f} % with shear, {r['efe']:+.2f} % vs FE",
-                  flush=True)
-    lines = [f"`python benchmarks/fsi_study.py hydrostatic --across {' '.join(map(str, args.across))}"
-             + (f" --standard {' '.join(map(str, args.standard))}" if args.standard else "")
-             + f"` on {machine()}.", "",
-             "Mid-span, mid-thickness deflection averaged over whole oscillation periods (the plate starts "
-             "flat under the full column and oscillates about its static shape). *Scaled*: the CI geometry "
-             f"(L = {HYDRO_CI['L']} m, T = {HYDRO_CI['T']} m, H = {HYDRO_CI['H']} m, E = {HYDRO_CI['E']:g} Pa, "
-             f"rho_s = {HYDRO_CI['rhos']:g}, nu = 0.3, c0 = 10 m/s, {args.tmax:g} s); *standard*: L = 1 m, "
-             "T = 0.05 m, H = 2 m, aluminium (67.5 GPa, 2700 kg/m^3), c0 = 50 m/s, 0.5 s. Density diffusion "
-             "(Fourtakas) on; `across` = particle layers across the plate (dp = T/across). The error is against "
-             "Euler-Bernoulli (the test reference), against Euler-Bernoulli plus the Timoshenko shear term, and "
-             "against the plane-strain elasticity solution of the same plate by finite elements (the continuum "
-             "answer, 2.96 % above Euler-Bernoulli; section *plate_fe* above), which a converged SPH result "
-             "should approach.", "",
-             "| case | across | gradient | sub-steps | particles | steps | wall [s] | periods | w_mid [m] | "
-             "error (E-B) | error (E-B + shear) | error (FE) |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for r in rows:
-        lines.append(f"| {r['kind']} | {r['n']} | {'second' if r['grad'] == 2 else 'first'} order | "
-                     f"{'auto' if r['sub'] == 0 else r['sub']} | {r['particles']:,d} | {r['steps']:,d} | "
-                     f"{r['wall']:.1f} | {r['periods']} | {r['w']:.4e} | {r['err']:+.2f} % | {r['errs']:+.2f} % | "
-                     f"{r['efe']:+.2f} % |")
-    lines += ["", "O'Connor & Rogers (2021) report errors of about 14 %, 9 % and 1 % at 5, 10 and 20 across "
-                  "(REFERENCE_DATA.md 4.3; TrixiParticles 15 % and 10 % at 5 and 11 layers)."]
-    body = "\n".join(lines)
-    print(body)
-    if not args.no_write:
-        _plot_hydro(rows)
-        replace_section("accuracy.md", "hydrostatic", "## Hydrostatic water column on an elastic plate\n\n" + body
-                        + "\n\n![hydrostatic plate error against wall time](figures/hydrostatic_accuracy.png)")
-
-
-def _fe_reference(geo):
-    """The plane-strain finite-element deflection of the plate (None without scikit-fem)."""
-    try:
-        from plate_fe_reference import fe_mid_deflection
-        return fe_mid_deflection(geo["L"], geo["T"], geo["H"], geo["E"], geo["nu"], geo["rhos"], ny=16)
-    except ImportError:
-        return None
-
-
-def _plot_hydro(rows):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6, 4))
-    main = [r for r in rows if r["kind"] == "scaled" and r["grad"] == 2 and r["sub"] == 0]
-    ax.loglog([r["wall"] for r in main], [abs(r["err"]) for r in main], "o-", label="vs Euler-Bernoulli")
-    ax.loglog([r["wall"] for r in main], [abs(r["efe"]) for r in main], "s--", label="vs plane-strain FE (continuum)")
-    for r in main:
-        ax.annotate(f"{r['n']}", (r["wall"], abs(r["err"])), textcoords="offset points", xytext=(4, 4))
-    other = [r for r in rows if r not in main and r["kind"] == "scaled"]
-    for r in other:
-        lab = f"{r['n']} across, " + ("first-order gradient" if r["grad"] == 1 else "one rate")
-        ax.loglog([r["wall"]], [abs(r["err"])], "x", ms=9, label=lab)
-    save_error_plot(fig, ax, "|error| of the mid-span deflection [%]", "hydrostatic_accuracy.png")
-
-
-# -- FSI dam break speed --------------------------------------------------------------------------
 def speed(args):
     xml = os.path.join(CASES, "dambreak_fsi2d.xml")
     rows = []
@@ -279,10 +179,6 @@ def _plot_tip(rep, path, name):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="what", required=True)
-    h = sub.add_parser("hydrostatic")
-    h.add_argument("--across", type=int, nargs="+", default=[5, 10, 20])
-    h.add_argument("--standard", type=int, nargs="*", default=[])
-    h.add_argument("--tmax", type=float, default=0.21)
     s = sub.add_parser("speed")
     s.add_argument("--tmax", type=float, default=0.004)
     for name in ("dambreak", "rollingtank"):
@@ -300,9 +196,7 @@ def main():
     for p in sub.choices.values():
         p.add_argument("--no-write", action="store_true")
     args = ap.parse_args()
-    if args.what == "hydrostatic":
-        hydrostatic(args)
-    elif args.what == "speed":
+    if args.what == "speed":
         speed(args)
     else:
         long_run("dambreak" if args.what == "dambreak" else args.which, args)

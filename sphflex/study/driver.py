@@ -32,45 +32,18 @@ CLUSTER_HINT = 'install the cluster extras: pip install "sphflex[cluster]"'
 
 def prepare_case(study, out_dir, write=True):
     """The case file the runs use: the study's case, or an edited copy in ``OUT/case/`` when the
-    study sets constants or adds probes (edited with lxml, written atomically; with
+    study sets constants or adds probes (:func:`sphflex.cases.edit.edited_case`, written atomically; with
     ``write=False`` only checked and named)."""
     if not study.constants and not study.probes:
         return study.case
-    from lxml import etree
+    from ..cases.edit import edited_case
 
-    tree = etree.parse(study.case)
-    root = tree.getroot()
-    for name, value in study.constants.items():
-        el = root.find(f"casedef/constantsdef/{name}")
-        if el is None:
-            have = [c.tag for c in root.findall("casedef/constantsdef/*") if isinstance(c.tag, str)]
-            raise CaseError(f"{study.path}: [case] constants: the case {study.case} has no <constantsdef><{name}>",
-                            accepted=have)
-        el.set("value", repr(float(value)) if isinstance(value, float) else str(value))
-        if "auto" in el.attrib:
-            el.set("auto", "false")
-    if study.probes:
-        execution = root.find("execution")
-        if execution is None:
-            execution = etree.SubElement(root, "execution")
-        special = execution.find("special")
-        if special is None:
-            special = etree.Element("special")
-            execution.insert(0, special)
-        probes = special.find("probes")
-        if probes is None:
-            probes = etree.SubElement(special, "probes")
-        for p in study.probes:
-            el = etree.SubElement(probes, "probe", name=str(p["name"]))
-            if "dt" in p:
-                el.set("dt", repr(float(p["dt"])))
-            for x, y, z in p["points"]:
-                etree.SubElement(el, "point", x=repr(float(x)), y=repr(float(y)), z=repr(float(z)))
+    text = edited_case(study.case, study.constants, study.probes, origin=f"{study.path}: [case]")
     folder = os.path.join(out_dir, "case")
     path = os.path.join(folder, os.path.basename(study.case))
     if write:
         os.makedirs(folder, exist_ok=True)
-        write_text(path, etree.tostring(tree, xml_declaration=True, encoding="UTF-8").decode())
+        write_text(path, text)
     return path
 
 

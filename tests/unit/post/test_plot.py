@@ -113,19 +113,27 @@ def test_comparison_against_hand_computed_values():
 
 
 def _accuracy_row(section, across):
+    """The row of ``across`` in a CSM3 section of docs/accuracy.md (the table of
+    ``sphflex study``: values in m, errors in %), in mm and %."""
     text = open(os.path.join(ROOT, "docs", "accuracy.md")).read()
     body = text.split(f"<!-- begin {section} -->")[1].split(f"<!-- end {section} -->")[0]
-    row = next(ln for ln in body.splitlines() if ln.startswith(f"| {across} |"))
-    cells = [c.strip() for c in row.strip("|").split("|")]
-    # | across | particles | steps | wall | wall/s | uy mean | uy amp | ux mean | ux amp | f | err x5 |
-    vals = [float(c.replace("%", "").replace(",", "")) for c in cells[5:]]
-    return dict(zip(["uy_mean", "uy_amp", "ux_mean", "ux_amp", "f", "e_uy_mean", "e_uy_amp", "e_ux_mean",
-                     "e_ux_amp", "e_f"], vals))
+    lines = [ln for ln in body.splitlines() if ln.startswith("| ")]
+    head = [c.strip() for c in lines[0].strip("|").split("|")]
+    row = next(ln for ln in lines if ln.startswith(f"| {across} |"))
+    cell = dict(zip(head, (c.strip() for c in row.strip("|").split("|"))))
+
+    def num(key, scale=1.0):
+        return float(cell[key].replace("%", "").replace(",", "")) * scale
+
+    return {"uy_mean": num("uy_mean", 1e3), "uy_amp": num("uy_amp", 1e3), "ux_mean": num("ux_mean", 1e3),
+            "ux_amp": num("ux_amp", 1e3), "f": num("freq"), "e_uy_mean": num("uy_mean error"),
+            "e_uy_amp": num("uy_amp error"), "e_ux_mean": num("ux_mean error"), "e_ux_amp": num("ux_amp error"),
+            "e_f": num("freq error")}
 
 
 def test_reference_reproduces_the_accuracy_table(tmp_path):
     """The stored 4-across CSM3 run against the Turek-Hron series gives the row docs/accuracy.md
-    states for it (benchmarks/csm3_study.py --native), to the digits printed there."""
+    states for it (`sphflex study cases/studies/csm3_native.toml`), to the digits printed there."""
     ref = shared_path("reference", "csm3_turek_featflow.csv")
     run = tmp_path / "csm3"
     shutil.copytree(STORED, run)

@@ -304,3 +304,30 @@ def test_slurm_array_script_and_its_task_runs_here(tmp_path):
     assert [r[2] for r in rows[1:]] == ["finished", "not run"]
     assert res.exit_code == 1
     assert shlex.split(tasks[0])[:2] == ["sphflex", "run"]
+
+
+def test_case_edits_are_made_on_a_copy_and_checked(tmp_path):
+    from lxml import etree
+
+    from sphflex.cases.edit import edited_case
+
+    src = os.path.join(CASES, "hydrostatic_plate.xml")
+    before = open(src).read()
+    text = edited_case(src, {"speedsound": 10.0, "cflnumber": 0.05},
+                       [{"name": "tip", "dt": 0.01, "points": [[0.1, 0.0, 0.005], [0.05, 0, 0]]}])
+    assert open(src).read() == before
+    root = etree.fromstring(text.encode())
+    ss = root.find("casedef/constantsdef/speedsound")
+    assert ss.get("value") == "10.0" and ss.get("auto") == "false"
+    assert root.find("casedef/constantsdef/cflnumber").get("value") == "0.05"
+    probes = root.findall("execution/special/probes/probe")
+    assert [p.get("name") for p in probes] == ["mid", "tip"]            # the case's own probe kept
+    assert [(q.get("x"), q.get("z")) for q in probes[1].findall("point")] == [("0.1", "0.005"), ("0.05", "0.0")]
+    with pytest.raises(CaseError, match=r"no <constantsdef><speedsond> \(accepted: gravity, rhop0"):
+        edited_case(src, {"speedsond": 10.0})
+    # the study folder's copy is what the runs use
+    study = load_study(os.path.join(STUDIES, "hydrostatic_plate_quick.toml"))
+    res = sphflex("study", study.path, "--out", tmp_path / "o", "--dry-run")
+    assert res.exit_code == 0, res.output
+    assert str(tmp_path / "o" / "case" / "hydrostatic_plate.xml") in res.output
+    assert "--var L=0.2" in res.output and "--var across=4" in res.output and not (tmp_path / "o").exists()

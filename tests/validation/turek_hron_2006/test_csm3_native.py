@@ -3,7 +3,7 @@
 The issue's target: at 8 particles across the beam, the uy amplitude of point A within 3 % and
 the frequency within 1.5 % of TH06. The run covers the first 2 s (two and a half periods); the
 reference is TH06's Featflow series evaluated on the same record (REFERENCE_DATA.md 1.1:
-window-matched values for short runs). ``benchmarks/csm3_study.py --native`` gives the 5 s
+window-matched values for short runs). ``sphflex study cases/studies/csm3_native.toml`` gives the 5 s
 numbers at 4, 8 and 16 across in docs/accuracy.md.
 """
 import os
