@@ -331,3 +331,41 @@ def test_case_edits_are_made_on_a_copy_and_checked(tmp_path):
     assert res.exit_code == 0, res.output
     assert str(tmp_path / "o" / "case" / "hydrostatic_plate.xml") in res.output
     assert "--var L=0.2" in res.output and "--var across=4" in res.output and not (tmp_path / "o").exists()
+
+
+def test_report_of_the_stored_csm3_run_gives_the_accuracy_row(tmp_path):
+    """The stored 5 s CSM3 run at 4 across as run 0 of the full csm3_native study: the table's
+    tip statistics and errors are those docs/accuracy.md states for 4 across (the same numbers
+    `post plot --reference` prints, see tests/unit/post/test_plot.py)."""
+    import shutil
+
+    from ...conftest import ROOT
+
+    study = load_study(os.path.join(STUDIES, "csm3_native.toml"))
+    out = tmp_path / "study"
+    shutil.copytree(os.path.join(ROOT, "tests", "data", "runs", "csm3_native_across4"), out / "runs" / "000_across4")
+    rows = run_study(study, out_dir=str(out), report_only=True)["rows"]
+    r = rows[0]
+    assert r["status"] == "finished" and r["dp"] == 0.005 and r["particles"] == 612
+    assert r["uy_mean"] * 1e3 == pytest.approx(-68.23, abs=0.006)
+    assert r["uy_amp"] * 1e3 == pytest.approx(69.22, abs=0.006)
+    assert r["freq"] == pytest.approx(1.0521, abs=6e-5)
+    assert r["uy_mean_ref"] * 1e3 == pytest.approx(-64.531, abs=6e-4)      # TH06 over the same 5 s
+    assert r["uy_mean_error"] == pytest.approx(5.73, abs=0.006)
+    assert r["uy_amp_error"] == pytest.approx(6.62, abs=0.006)
+    assert r["ux_amp_error"] == pytest.approx(18.78, abs=0.006)
+    assert r["freq_error"] == pytest.approx(-3.84, abs=0.006)
+    assert [x["status"] for x in rows[1:]] == ["not run", "not run"]
+
+
+def test_dask_jobqueue_cluster_from_the_study_file():
+    pytest.importorskip("dask_jobqueue")
+    from sphflex.study.driver import jobqueue_cluster
+
+    cluster = jobqueue_cluster({"kind": "slurm", "cores": 2, "memory": "4GB", "walltime": "01:00:00",
+                                "queue": "short"})
+    try:
+        script = cluster.job_script()
+    finally:
+        cluster.close()
+    assert "#SBATCH" in script and "-p short" in script and "--cpus-per-task=2" in script and "01:00:00" in script
