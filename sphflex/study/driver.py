@@ -21,6 +21,7 @@ from concurrent.futures import ThreadPoolExecutor, as_completed
 
 from ..errors import CaseError
 from ..io.atomic import write_text, writable_dir
+from .report import read_run_json, write_report
 from .spec import OPTIONS
 
 EXECUTORS = ("local", "dask", "slurm")
@@ -190,8 +191,6 @@ def slurm_script(study, tasks, out_dir, jobs=None):
 def run_study(study, out_dir=None, executor="local", jobs=None, resume=False, overwrite=False, report_only=False,
               dry_run=False, scheduler=None, echo=None):
     """Run (or continue, or only report) a study; returns the report (see :mod:`.report`)."""
-    from .report import write_report
-
     say = echo or (lambda text: None)
     if executor not in EXECUTORS:
         raise CaseError(f"--executor {executor!r}", accepted=EXECUTORS)
@@ -281,7 +280,7 @@ def run_study(study, out_dir=None, executor="local", jobs=None, resume=False, ov
         for name, res in results.items():
             leg = {"seconds": res["seconds"], "returncode": res["returncode"],
                    "error": res["error"] if res["returncode"] else None}
-            info = _run_json(os.path.join(out_dir, "runs", name))
+            info = read_run_json(os.path.join(out_dir, "runs", name))
             if res["returncode"] == 0 and info:
                 tm = info.get("timings", {})
                 leg.update(loop_s=tm.get("loop_s"), compile_s=tm.get("compile_s"), total_s=tm.get("total_s"))
@@ -290,14 +289,6 @@ def run_study(study, out_dir=None, executor="local", jobs=None, resume=False, ov
     elif not report_only:
         _save_meta(meta_path, meta)
     return write_report(study, out_dir, points, meta, echo=say)
-
-
-def _run_json(run_dir):
-    try:
-        with open(os.path.join(run_dir, "run.json"), encoding="utf-8") as fh:
-            return json.load(fh)
-    except (OSError, ValueError):
-        return None
 
 
 def _save_meta(path, meta):

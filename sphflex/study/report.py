@@ -19,7 +19,8 @@ from .metrics import orders, reference_value, relative_error, run_value
 from .spec import OPTIONS
 
 
-def _run_json(run_dir):
+def read_run_json(run_dir):
+    """A run folder's run.json, or None where it is missing or unreadable."""
     try:
         with open(os.path.join(run_dir, "run.json"), encoding="utf-8") as fh:
             return json.load(fh)
@@ -32,7 +33,7 @@ def collect(study, out_dir, points, meta):
     rows = []
     for p in points:
         run_dir = os.path.join(out_dir, "runs", p.name)
-        info = _run_json(run_dir) or {}
+        info = read_run_json(run_dir) or {}
         legs = meta.get("legs", {}).get(p.name, [])
         row = {"run": p.name, **{k: v for k, v in p.params.items()}}
         status = info.get("status")
