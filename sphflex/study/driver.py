@@ -21,7 +21,7 @@ from concurrent.futures import ThreadPoolExecutor, as_completed
 
 from ..errors import CaseError
 from ..io.atomic import write_text, writable_dir
-from .report import read_run_json, write_report
+from .report import read_run_json, summary_rows, write_report
 from .spec import OPTIONS
 
 EXECUTORS = ("local", "dask", "slurm")
@@ -105,18 +105,14 @@ def execute(task):
             "error": err[-1][len("sphflex: error: "):] if err else (p.stderr.strip().splitlines() or [""])[-1]}
 
 
-def _local(tasks, jobs, echo):
-    results = {}
+def _local(tasks, jobs, done):
     with ThreadPoolExecutor(max_workers=jobs) as pool:      # each thread waits on its run's process
         futures = {pool.submit(execute, t): t for t in tasks}
         for fut in as_completed(futures):
-            t = futures[fut]
-            results[t["name"]] = fut.result()
-            echo(_done_line(t, results[t["name"]]))
-    return results
+            done(futures[fut], fut.result())
 
 
-def _dask(tasks, jobs, study, scheduler, echo):
+def _dask(tasks, jobs, study, scheduler, done):
     try:
         from dask.distributed import Client, LocalCluster, as_completed
     except ImportError:
@@ -131,18 +127,14 @@ def _dask(tasks, jobs, study, scheduler, echo):
     else:
         cluster = LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True, dashboard_address=None)
         client = Client(cluster)
-    results = {}
     try:
         futures = {client.submit(execute, t, key=f"sphflex-{study.name}-{t['name']}", pure=False): t for t in tasks}
         for fut in as_completed(list(futures)):
-            t = futures[fut]
-            results[t["name"]] = fut.result()
-            echo(_done_line(t, results[t["name"]]))
+            done(futures[fut], fut.result())
     finally:
         client.close()
         if cluster is not None:
             cluster.close()
-    return results
 
 
 def jobqueue_cluster(section):
@@ -219,6 +211,7 @@ def run_study(study, out_dir=None, executor="local", jobs=None, resume=False, ov
         with open(meta_path, encoding="utf-8") as fh:
             old = json.load(fh)
         meta["legs"] = old.get("legs", {})
+        meta["starts"] = old.get("starts", {})
     case_path = prepare_case(study, out_dir, write=not dry_run)
 
     tasks, skipped = [], []
@@ -233,6 +226,11 @@ def run_study(study, out_dir=None, executor="local", jobs=None, resume=False, ov
         words = run_words(study, case_path, p, run_dir, resume=(state == "interrupted"))
         tasks.append({"name": p.name, "words": words, "log": os.path.join(out_dir, "logs", f"{p.name}.log"),
                       "state": state})
+        if not dry_run and executor != "slurm":
+            # where this leg's rows will start in the run's summary.csv (the report splits the legs there)
+            meta.setdefault("starts", {}).setdefault(p.name, [])
+            start = summary_rows(run_dir) if state == "interrupted" else 0
+            meta["starts"][p.name] = [x for x in meta["starts"][p.name] if x < start] + [start]
     if not report_only:
         n_busy = min(jobs, max(1, len(tasks))) * study.threads
         if executor == "local" and n_busy > cores:
@@ -270,24 +268,22 @@ def run_study(study, out_dir=None, executor="local", jobs=None, resume=False, ov
             say(" ".join(shlex.quote(w) for w in ["sphflex"] + t["words"]))
         return {"tasks": tasks}
 
-    results = {}
-    if tasks and not report_only:
+    def done(task, res):
+        """A run ended: say so and record the leg in study.json at once (a killed study keeps it)."""
+        say(_done_line(task, res))
+        leg = {"seconds": res["seconds"], "returncode": res["returncode"],
+               "error": res["error"] if res["returncode"] else None}
+        info = read_run_json(os.path.join(out_dir, "runs", task["name"]))
+        if res["returncode"] == 0 and info:
+            tm = info.get("timings", {})
+            leg.update(loop_s=tm.get("loop_s"), compile_s=tm.get("compile_s"), total_s=tm.get("total_s"))
+        meta["legs"].setdefault(task["name"], []).append(leg)
         _save_meta(meta_path, meta)
-        if executor == "local":
-            results = _local(tasks, jobs, say)
-        else:
-            results = _dask(tasks, jobs, study, scheduler, say)
-        for name, res in results.items():
-            leg = {"seconds": res["seconds"], "returncode": res["returncode"],
-                   "error": res["error"] if res["returncode"] else None}
-            info = read_run_json(os.path.join(out_dir, "runs", name))
-            if res["returncode"] == 0 and info:
-                tm = info.get("timings", {})
-                leg.update(loop_s=tm.get("loop_s"), compile_s=tm.get("compile_s"), total_s=tm.get("total_s"))
-            meta["legs"].setdefault(name, []).append(leg)
+
+    if not report_only:
         _save_meta(meta_path, meta)
-    elif not report_only:
-        _save_meta(meta_path, meta)
+        if tasks:
+            (_local(tasks, jobs, done) if executor == "local" else _dask(tasks, jobs, study, scheduler, done))
     return write_report(study, out_dir, points, meta, echo=say)
 
 

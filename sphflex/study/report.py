@@ -1,7 +1,8 @@
 """A study's table (``study.csv``, ``study.md``) and its error-against-wall-time plot.
 
 One row per run: the grid's parameters, status, dp, particles, steps, wall time (the sum over
-the legs the study ran of the run's time-stepping loop, compilation left out and given apart),
+the run's legs of its time-stepping loop, from its summary.csv; compilation left out and given
+apart),
 and per metric its value, its reference, the relative error [%] and the observed order of
 convergence against the next coarser run of the same other parameters.
 """
@@ -15,6 +16,7 @@ import numpy as np
 
 from ..errors import CaseError
 from ..io.atomic import atomic_path, write_text
+from ..post.records import read_csv
 from .metrics import orders, reference_value, relative_error, run_value
 from .spec import OPTIONS
 
@@ -26,6 +28,44 @@ def read_run_json(run_dir):
             return json.load(fh)
     except (OSError, ValueError):
         return None
+
+
+def _summary_walls(run_dir):
+    path = os.path.join(run_dir, "summary.csv")
+    if not os.path.exists(path):
+        return None
+    try:
+        col = read_csv(path, "run", "summary").column("wall_s")
+    except CaseError:
+        return None
+    return None if col is None else col.values
+
+
+def summary_rows(run_dir):
+    """The number of rows of a run's summary.csv (0 without one)."""
+    w = _summary_walls(run_dir)
+    return 0 if w is None else len(w)
+
+
+def leg_walls(run_dir, starts=()):
+    """The wall time of each leg of a run, from its ``summary.csv``: the ``wall_s`` of a leg's
+    last output. A leg starts at the rows in ``starts`` (recorded by the study when it started
+    the leg) and wherever the clock drops (a leg's clock starts again at 0). A leg killed after
+    its last output loses the time since then, as the run does."""
+    w = _summary_walls(run_dir)
+    if w is None:
+        return []
+    starts = set(starts)
+    legs, prev = [], None
+    for i, x in enumerate(w):
+        if not np.isfinite(x):
+            continue
+        if prev is None or x < prev or i in starts:
+            legs.append(float(x))
+        else:
+            legs[-1] = float(x)
+        prev = x
+    return legs
 
 
 def collect(study, out_dir, points, meta):
@@ -49,14 +89,12 @@ def collect(study, out_dir, points, meta):
         row["dp"] = info.get("dp")
         row["particles"] = info.get("particles")
         row["steps"] = info.get("steps")
-        done = [leg for leg in legs if leg["returncode"] == 0 and leg.get("loop_s") is not None]
         tm = info.get("timings", {})
-        if not done and tm.get("loop_s") is not None:
-            done = [{"loop_s": tm["loop_s"], "compile_s": tm.get("compile_s")}]
-        if done:        # the time-stepping loop less the first step's compilation (or cache loading)
-            row["compile_s"] = sum(leg.get("compile_s") or 0.0 for leg in done)
-            row["wall_s"] = sum(leg["loop_s"] for leg in done) - row["compile_s"]
-            row["legs"] = len(done)
+        walls = leg_walls(run_dir, meta.get("starts", {}).get(p.name, ())) or ([tm["loop_s"]] if tm.get("loop_s") is not None else [])
+        if walls and status != "not run":       # every leg's time to its last output, compilation apart
+            row["compile_s"] = tm.get("compile_s") or 0.0
+            row["wall_s"] = sum(walls) - row["compile_s"]
+            row["legs"] = len(walls)
         else:
             row["wall_s"] = row["compile_s"] = row["legs"] = None
         for m in study.metrics:

@@ -255,6 +255,16 @@ def test_resume_after_a_kill_reruns_nothing_finished(tmp_path):
     assert info["status"] == "finished" and info["tmax"] == 0.25
     rows = _table(out / "study.csv")
     assert [r[2] for r in rows[1:]] == ["finished", "finished"]
+    # the resumed run's cost is both legs': the killed one to its last output, and the resumed one
+    rep = run_study(load_study(QUICK), out_dir=str(out), report_only=True)["rows"]
+    assert rep[0]["legs"] == 1 and rep[1]["legs"] == 2
+    from sphflex.study.report import leg_walls
+
+    starts = json.load(open(out / "study.json"))["starts"]["001_across6"]
+    walls = leg_walls(str(second), starts)
+    assert len(walls) == 2 and min(walls) >= 0.0 and starts[-1] > 0
+    assert rep[1]["wall_s"] == pytest.approx(sum(walls) - info["timings"]["compile_s"])
+    assert walls[1] == pytest.approx(info["timings"]["loop_s"], rel=0.05)     # the resumed leg
 
 
 def test_a_failing_run_is_reported_and_the_others_finish(tmp_path):
