@@ -1,9 +1,9 @@
 """The accuracy-against-cost tables of docs/accuracy.md, made by ``sphflex study``.
 
-    python benchmarks/accuracy_studies.py [NAME ...] [--keep DIR] [--no-write]
+    python benchmarks/accuracy_studies.py [NAME ...] [--keep DIR] [--jobs N] [--no-write]
 
 Runs ``sphflex study cases/studies/NAME.toml`` for each NAME (default: all the full studies
-below, about 80 min on 2 cores), one after the other so that their wall times are comparable,
+below), one after the other, each run on one thread and ``--jobs`` (default 1) at a time,
 and writes each study's table into its section of docs/accuracy.md and its error-against-wall-
 time plot into docs/figures/. ``--keep DIR`` keeps the study folders there and continues them
 with ``--resume`` (run in legs: an interrupted study picks up where it stopped).
@@ -56,6 +56,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("names", nargs="*", default=list(STUDIES), help=f"studies (default: {' '.join(STUDIES)})")
     ap.add_argument("--keep", help="keep (and resume) the study folders in this folder")
+    ap.add_argument("--jobs", type=int, default=1,
+                    help="runs at a time in a study (default 1; with one thread per run, 2 uses both cores)")
     ap.add_argument("--no-write", action="store_true", help="do not update docs/accuracy.md")
     args = ap.parse_args()
     unknown = [n for n in args.names if n not in STUDIES]
@@ -67,7 +69,7 @@ def main():
             section, title, figure, text = STUDIES[name]
             path = os.path.join(ROOT, "cases", "studies", name + ".toml")
             out = os.path.join(work, name)
-            cmd = [sys.executable, "-m", "sphflex.cli", "study", path, "--out", out]
+            cmd = [sys.executable, "-m", "sphflex.cli", "study", path, "--out", out, "--jobs", str(args.jobs)]
             if os.path.exists(os.path.join(out, "study.json")):
                 cmd.append("--resume")
             print(" ".join(["sphflex"] + cmd[3:]), flush=True)

@@ -101,6 +101,7 @@ class Study:
     probes: list = field(default_factory=list)
     dask: dict = field(default_factory=dict)
     slurm: dict = field(default_factory=dict)
+    case_given: str = ""        # the case as the study file names it
 
     @property
     def base(self):
@@ -308,7 +309,7 @@ def load_study(path) -> Study:
     r.keys(slurm, "slurm", {"time", "partition", "account", "mem", "qos", "extra", "max_parallel"})
     return Study(path=path, name=name, case=case_path, tmax=tmax, tout=tout, threads=threads, vtk=vtk,
                  fixed_vars={k: v for k, v in fixed.items()}, grid=grid, mode=mode, metrics=metrics,
-                 constants=constants, probes=probes, dask=dask, slurm=slurm)
+                 constants=constants, probes=probes, dask=dask, slurm=slurm, case_given=case)
 
 
 def _check_value(r, table, key, v):
