@@ -1,0 +1,1071 @@
+"""Probe cases: small DualSPHysics cases that measure GenCase's drawing rules one at a time.
+
+Three commands (run from the repository root; GenCase itself is never called by sphflex or
+its tests, only by ``oracle`` here, by hand)::
+
+    python tests/tools/gencase_probes.py write DIR
+        writes every probe case as DIR/<name>/Case_Def.xml
+
+    python tests/tools/gencase_probes.py oracle DIR --gencase PATH [--only SUBSTR] [--out FILE]
+        writes each case into DIR/<name>, runs GenCase there (``nice -n 19 PATH Case_Def out/Case
+        -save:all``), reads its particles from out/Case.bi4 (ids, double positions, constants)
+        and out/Case.xml (blocks: mk, type, begin, count) and stores them, compact, in
+        tests/data/gencase_probes/reference.json.gz (merged into the file with --only)
+
+    python tests/tools/gencase_probes.py compare [DIR] [--only SUBSTR] [--verbose] [--known]
+        runs sphflex's generator in-process on every stored case and prints, per case, match /
+        mismatch with the counts of missing, extra and wrong-mk/type particles, per family and a
+        total (DIR only receives the XML files; a temporary folder by default); --known lists the
+        entries of the test's KNOWN_MISMATCHES to add or remove
+
+The reference file holds, per case: the case's XML text, GenCase's particle blocks (mk, type,
+count, begin, in GenCase's order), each block's particles as runs along x of lattice indices
+``(i, j, k)`` relative to ``pointmin`` in units of ``dp`` (particles off the lattice as float32
+``x, y, z``), and the constants GenCase stored in ``Case.bi4`` (double precision). A case GenCase
+refused keeps the last lines of its log instead.
+
+Every case starts with ``<setdrawmode mode="full" />`` as DualSPHysics' examples do (GenCase's
+default without it is another mode: the ``default`` family measures it), draws one small fluid box
+away from the probed shape (its faces a quarter dp off lattice points, so that no face rule decides
+it; GenCase needs fluid for the speed of sound), then the probed commands. Names read
+``<family>_<variant>_<2d|3d>_dp<dp>``; :func:`family_of` gives the family of a name. The
+``refused`` family holds commands sphflex does not support (kept to measure them later).
+"""
+from __future__ import annotations
+
+import argparse
+import gzip
+import json
+import math
+import os
+import re
+import shutil
+import struct
+import subprocess
+import sys
+import tempfile
+import textwrap
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+REFERENCE = os.path.join(ROOT, "tests", "data", "gencase_probes", "reference.json.gz")
+
+#: the dp values every family is drawn at: 0.01 and 0.008 divide the sizes only in exact
+#: arithmetic (float noise decides), 0.0137 divides none of them
+DPS = (0.01, 0.0137, 0.008)
+
+TYPE_CODES = {"fixed": 0, "moving": 1, "floating": 2, "fluid": 3}
+
+# -- XML building ----------------------------------------------------------------------------
+
+
+def num(v) -> str:
+    """A number as the XML attribute text: short when that is exact, else repr (round-trips)."""
+    if isinstance(v, str):
+        return v
+    v = float(v)
+    if v == int(v) and abs(v) < 1e15:
+        return str(int(v))
+    for digits in range(1, 18):
+        s = f"{v:.{digits}g}"
+        if float(s) == v:
+            return s
+    return repr(v)
+
+
+def xyz(tag, p):
+    return f'<{tag} x="{num(p[0])}" y="{num(p[1])}" z="{num(p[2])}" />'
+
+
+def box(fill, p, s, layers=None, tag="size"):
+    lay = f'\n    <layers vdp="{layers}" />' if layers is not None else ""
+    return (f"<drawbox>\n    <boxfill>{fill}</boxfill>{lay}\n    {xyz('point', p)}\n    {xyz(tag, s)}\n"
+            f"</drawbox>")
+
+
+def sphere(c, r, layers=None):
+    lay = f'\n    <layers vdp="{layers}" />' if layers is not None else ""
+    return f'<drawsphere radius="{num(r)}">\n    {xyz("point", c)}{lay}\n</drawsphere>'
+
+
+def cylinder(p1, p2, r, mask=None, layers=None):
+    m = f' mask="{mask}"' if mask is not None else ""
+    lay = f'\n    <layers vdp="{layers}" />' if layers is not None else ""
+    return (f'<drawcylinder radius="{num(r)}"{m}>\n    {xyz("point", p1)}\n    {xyz("point", p2)}{lay}\n'
+            f"</drawcylinder>")
+
+
+def points_el(tag, pts, attrs="", extra=""):
+    inner = "\n".join("    " + xyz("point", p) for p in pts)
+    return f"<{tag}{attrs}>\n{inner}{extra}\n</{tag}>"
+
+
+CONSTANTS = """<constantsdef>
+    <gravity x="0" y="0" z="{g}" />
+    <rhop0 value="{rhop0}" />
+    <hswl value="0" auto="true" />
+    <gamma value="{gamma}" />
+    <speedsystem value="0" auto="true" />
+    <coefsound value="{coefsound}" />
+    <speedsound value="{speedsound}" auto="{ssauto}" />
+    {hline}
+    <cflnumber value="0.2" />
+</constantsdef>"""
+
+
+def constants(dim, *, g=-9.81, rhop0=1000, gamma=7, coefsound=20, speedsound=None, coefh=None, hdp=None):
+    if hdp is not None:
+        hline = f'<hdp value="{num(hdp)}" />'
+    else:
+        hline = f'<coefh value="{num(coefh if coefh is not None else (1.0 if dim == 2 else 0.866025))}" />'
+    return CONSTANTS.format(g=num(g), rhop0=num(rhop0), gamma=num(gamma), coefsound=num(coefsound),
+                            speedsound=num(speedsound or 0), ssauto="false" if speedsound else "true",
+                            hline=hline)
+
+
+PMIN = {2: (-0.1, 0, -0.1), 3: (-0.05, -0.05, -0.05)}
+PMAX = {2: (0.4, 0, 0.4), 3: (0.22, 0.22, 0.22)}
+
+
+def fluid_block(dim, dp, pmin):
+    """The small fluid box each case holds, away from the probed shapes: its faces sit a quarter
+    of dp outside lattice points, so that no rule about faces near points decides its particles
+    (4 x 4 points in 2-D, 3 x 3 x 3 in 3-D)."""
+    n = 4 if dim == 2 else 3
+    base = 0.3 if dim == 2 else 0.17
+    p, s = [], []
+    for a in range(3):
+        k0 = math.ceil((base - pmin[a]) / dp)
+        p.append(pmin[a] + (k0 - 0.25) * dp)
+        s.append((n - 0.5) * dp)
+    if dim == 2:
+        p[1], s[1] = -1, 2
+    return '<setmkfluid mk="0" />\n' + box("solid", p, s)
+
+
+def case_xml(commands, *, dim, dp, pmin=None, pmax=None, predefinition="", lists="", consts=None,
+             mkconfig='<mkconfig boundcount="240" fluidcount="9" />', fluid=True, pointref=False,
+             drawmode="full"):
+    """A whole case file. ``drawmode``: the ``<setdrawmode>`` the main list starts with, as
+    DualSPHysics' examples do (GenCase v5.0's default without one is *not* ``full``: see the
+    ``default`` family); ``None`` leaves it out."""
+    pmin = PMIN[dim] if pmin is None else pmin
+    pmax = PMAX[dim] if pmax is None else pmax
+    body = (fluid_block(dim, dp, pmin) + "\n" if fluid else "") + commands
+    if drawmode:
+        body = f'<setdrawmode mode="{drawmode}" />\n' + body
+    pre = f"<predefinition>\n{textwrap.indent(predefinition, '    ')}\n</predefinition>\n" if predefinition else ""
+    pref = f"\n    {xyz('pointref', (0, 0, 0))}" if pointref else ""
+    geometry = (f"{pre}<definition dp=\"{num(dp)}\">{pref}\n    {xyz('pointmin', pmin)}\n    {xyz('pointmax', pmax)}\n"
+                f"</definition>\n<commands>\n{textwrap.indent(lists, '    ') + chr(10) if lists else ''}"
+                f"    <mainlist>\n{textwrap.indent(body, '        ')}\n    </mainlist>\n</commands>")
+    casedef = (f"{consts or constants(dim)}\n{mkconfig}\n<geometry>\n{textwrap.indent(geometry, '    ')}\n"
+               f"</geometry>")
+    return f"""<?xml version="1.0" encoding="UTF-8" ?>
+<case>
+    <casedef>
+{textwrap.indent(casedef, '        ')}
+    </casedef>
+    <execution>
+        <parameters>
+            <parameter key="StepAlgorithm" value="2" />
+            <parameter key="Kernel" value="2" />
+            <parameter key="ViscoTreatment" value="1" />
+            <parameter key="Visco" value="0.01" />
+            <parameter key="TimeMax" value="0.1" />
+            <parameter key="TimeOut" value="0.01" />
+        </parameters>
+    </execution>
+</case>
+"""
+
+
+# -- the probe families -------------------------------------------------------------------------
+
+
+def slug(text):
+    s = text.lower().replace("^", " not ").replace("|", " ")
+    return "-".join(s.split())
+
+
+def name_of(family, variant, dim, dp):
+    return f"{family}_{variant}_{dim}d_dp{num(dp)}"
+
+
+#: 2-D boxes span y = -1..1 (as DualSPHysics' 2-D examples); 3-D ones sit at the origin
+BOX2 = ((0, -1, 0), (0.2, 2, 0.15))
+BOX3 = ((0, 0, 0), (0.1, 0.08, 0.06))
+
+
+def fam_box():
+    fills2 = ["solid", "all", "bottom", "top", "left", "right", "front", "back", "bottom | left | right",
+              "all^top", "left | right", "top | bottom", "bottom | left | right | front | back"]
+    fills3 = ["solid", "all", "bottom", "top", "left", "right", "front", "back",
+              "bottom | left | right | front | back", "all^top", "front | back", "left | right | top"]
+    for dim, fills, (p, s) in ((2, fills2, BOX2), (3, fills3, BOX3)):
+        for fill in fills:
+            for dp in DPS:
+                yield name_of("box", slug(fill), dim, dp), dim, dp, case_xml(
+                    '<setmkbound mk="0" />\n' + box(fill, p, s), dim=dim, dp=dp)
+    # endpoint instead of size; a 2-D box of zero thickness in y on the plane
+    for dp in DPS:
+        p, s = BOX2
+        end = (p[0] + s[0], p[1] + s[1], p[2] + s[2])
+        yield name_of("box", "endpoint", 2, dp), 2, dp, case_xml(
+            '<setmkbound mk="0" />\n' + box("solid", p, end, tag="endpoint"), dim=2, dp=dp)
+        yield name_of("box", "y0-plane", 2, dp), 2, dp, case_xml(
+            '<setmkbound mk="0" />\n' + box("solid", (0, 0, 0), (0.2, 0, 0.15)), dim=2, dp=dp)
+
+
+def fam_boxoff():
+    """Boxes whose faces fall off the lattice, and faces exactly half way between points."""
+    for dp in DPS:
+        for fill in ("solid", "all"):
+            yield name_of("boxoff", fill, 2, dp), 2, dp, case_xml(
+                f'<setmkbound mk="0" />\n' + box(fill, (0.0031, -1, 0.0177), (0.1234, 2, 0.0987)), dim=2, dp=dp)
+            yield name_of("boxoff", fill, 3, dp), 3, dp, case_xml(
+                f'<setmkbound mk="0" />\n' + box(fill, (0.0031, 0.0113, 0.0177), (0.0734, 0.0655, 0.0587)),
+                dim=3, dp=dp)
+            # pointmin half a dp off the box: every face is a tie between two points
+            pmin2 = (PMIN[2][0] - dp / 2, 0, PMIN[2][2] - dp / 2)
+            yield name_of("boxtie", fill, 2, dp), 2, dp, case_xml(
+                f'<setmkbound mk="0" />\n' + box(fill, *BOX2), dim=2, dp=dp, pmin=pmin2, pmax=PMAX[2])
+            pmin3 = tuple(c - dp / 2 for c in PMIN[3])
+            yield name_of("boxtie", fill, 3, dp), 3, dp, case_xml(
+                f'<setmkbound mk="0" />\n' + box(fill, *BOX3), dim=3, dp=dp, pmin=pmin3)
+
+
+LAYERS = {"pos": "0,1,2", "neg": "-1,0", "mixed": "-2,-1,0,1", "one": "1", "minus1": "-1", "half": "0,0.5"}
+
+
+def fam_layers():
+    fills = ((2, "bottom | left | right", BOX2), (2, "solid", BOX2),
+             (3, "bottom | left | right | front | back", BOX3), (3, "top", BOX3))
+    for dim, fill, (p, s) in fills:
+        for lname, vdp in LAYERS.items():
+            for dp in DPS:
+                yield name_of("layers", f"{slug(fill)}-{lname}", dim, dp), dim, dp, case_xml(
+                    '<setmkbound mk="0" />\n' + box(fill, p, s, layers=vdp), dim=dim, dp=dp)
+
+
+def _centre(dim, base, dp, off):
+    """A centre on the lattice point nearest ``base`` plus ``off`` dp on x and z (and y in 3-D)."""
+    pmin = PMIN[dim]
+    c = [pmin[a] + round((base[a] - pmin[a]) / dp) * dp + off * dp for a in range(3)]
+    if dim == 2:
+        c[1] = 0
+    return tuple(c)
+
+
+def fam_sphere():
+    for dp in DPS:
+        for r in (0.03, 0.0417):
+            for oname, off in (("on", 0.0), ("off03", 0.3), ("off05", 0.5)):
+                c = _centre(3, (0.06, 0.06, 0.06), dp, off)
+                yield name_of("sphere", f"r{num(r)}-{oname}", 3, dp), 3, dp, case_xml(
+                    '<setmkbound mk="0" />\n' + sphere(c, r), dim=3, dp=dp)
+        for r in (0.05, 0.0731):
+            for oname, off in (("on", 0.0), ("off03", 0.3), ("off05", 0.5)):
+                c = _centre(2, (0.12, 0, 0.12), dp, off)
+                yield name_of("circle", f"r{num(r)}-{oname}", 2, dp), 2, dp, case_xml(
+                    '<setmkbound mk="0" />\n' + sphere(c, r), dim=2, dp=dp)
+        for dim, base, r in ((3, (0.06, 0.06, 0.06), 0.0417), (2, (0.12, 0, 0.12), 0.0731)):
+            fam = "sphere" if dim == 3 else "circle"
+            c = _centre(dim, base, dp, 0.3)
+            for mode in ("face", "solid"):
+                yield name_of(fam, f"mode-{mode}", dim, dp), dim, dp, case_xml(
+                    f'<setdrawmode mode="{mode}" />\n<setmkbound mk="0" />\n' + sphere(c, r), dim=dim, dp=dp)
+            for lname, vdp in (("pos", "0,1"), ("neg", "-1,0")):
+                yield name_of(fam, f"layers-{lname}", dim, dp), dim, dp, case_xml(
+                    '<setmkbound mk="0" />\n' + sphere(c, r, layers=vdp), dim=dim, dp=dp)
+
+
+def fam_cylinder():
+    for dp in DPS:
+        c = _centre(3, (0.06, 0.06, 0.0), dp, 0.0)
+        co = _centre(3, (0.06, 0.06, 0.0), dp, 0.3)
+        z0, z1 = 0.0, 0.1
+        cases3 = {
+            "z-r0.03": cylinder((c[0], c[1], z0), (c[0], c[1], z1), 0.03),
+            "z-r0.0417-off": cylinder((co[0], co[1], z0), (co[0], co[1], z1), 0.0417),
+            "x-r0.03": cylinder((0.0, c[1], c[0]), (0.1, c[1], c[0]), 0.03),
+            "oblique": cylinder((0.03, 0.03, 0.02), (0.1, 0.09, 0.08), 0.025),
+            "mode-face": '<setdrawmode mode="face" />\n<setmkbound mk="0" />\n'
+                         + cylinder((co[0], co[1], z0), (co[0], co[1], z1), 0.0417),
+            "mode-solid": '<setdrawmode mode="solid" />\n<setmkbound mk="0" />\n'
+                          + cylinder((co[0], co[1], z0), (co[0], co[1], z1), 0.0417),
+            "mask1": cylinder((co[0], co[1], z0), (co[0], co[1], z1), 0.0417, mask="1"),
+            "mask2": cylinder((co[0], co[1], z0), (co[0], co[1], z1), 0.0417, mask="2"),
+            "mask3": cylinder((co[0], co[1], z0), (co[0], co[1], z1), 0.0417, mask="3"),
+            "mask1-2": cylinder((co[0], co[1], z0), (co[0], co[1], z1), 0.0417, mask="1 | 2"),
+            "layers-pos": cylinder((co[0], co[1], z0), (co[0], co[1], z1), 0.0417, layers="0,1"),
+        }
+        for v, cmd in cases3.items():
+            if not cmd.startswith("<setdrawmode"):
+                cmd = '<setmkbound mk="0" />\n' + cmd
+            yield name_of("cyl", v, 3, dp), 3, dp, case_xml(cmd, dim=3, dp=dp)
+        d = _centre(2, (0.12, 0, 0.12), dp, 0.0)
+        do = _centre(2, (0.12, 0, 0.12), dp, 0.3)
+        cases2 = {
+            "disc-r0.05": cylinder((d[0], -1, d[2]), (d[0], 1, d[2]), 0.05),
+            "disc-r0.0731-off": cylinder((do[0], -1, do[2]), (do[0], 1, do[2]), 0.0731),
+            "axisx-r0.03": cylinder((0.0, 0, d[2]), (0.2, 0, d[2]), 0.03),
+            "disc-mode-face": '<setdrawmode mode="face" />\n<setmkbound mk="0" />\n'
+                              + cylinder((do[0], -1, do[2]), (do[0], 1, do[2]), 0.0731),
+            "disc-layers-pos": cylinder((do[0], -1, do[2]), (do[0], 1, do[2]), 0.0731, layers="0,1"),
+        }
+        for v, cmd in cases2.items():
+            if not cmd.startswith("<setdrawmode"):
+                cmd = '<setmkbound mk="0" />\n' + cmd
+            yield name_of("cyl", v, 2, dp), 2, dp, case_xml(cmd, dim=2, dp=dp)
+
+
+def fill_el(tag, seed, mode, limits=None, attrs=""):
+    """A <fillbox> / <fillpoint> element: seed attributes, <modefill>, the box's point and size."""
+    inner = f"\n    <modefill>{mode}</modefill>" + (f"\n    {limits}" if limits else "")
+    return f"<{tag} {seed}{attrs}>{inner}\n</{tag}>"
+
+
+def fam_fill():
+    for dp in DPS:
+        p, s = BOX2
+        encl = '<setmkbound mk="0" />\n' + box("all", p, s) + "\n"
+        seed = 'x="0.1" y="0" z="0.07"'
+        fb = xyz("point", (0, -1, 0)) + "\n    " + xyz("size", (0.2, 2, 0.15))
+        fbs = xyz("point", (0.02, -1, 0.03)) + "\n    " + xyz("size", (0.1, 2, 0.08))
+        fl1, bd1 = '<setmkfluid mk="1" />\n', '<setmkbound mk="1" />\n'
+        cases2 = {
+            "fillbox-void": encl + fl1 + fill_el("fillbox", seed, "void", fb),
+            "fillbox-small": encl + fl1 + fill_el("fillbox", seed, "void", fbs),
+            "fillbox-border": encl + '<setmkbound mk="2" />\n' + fill_el("fillbox", seed, "border", fb),
+            "fillpoint-void": encl + fl1 + fill_el("fillpoint", seed, "void"),
+            "fillvoidpoint": encl + fl1 + f"<fillvoidpoint {seed} />",
+            "fillpoint-fluid": '<setmkfluid mk="0" />\n' + box("solid", p, s) + "\n" + fl1
+                               + fill_el("fillpoint", seed, "fluid", attrs=' mkfluid="0"'),
+            "fillpoint-bound": '<setmkbound mk="0" />\n' + box("solid", p, s) + "\n" + bd1
+                               + fill_el("fillpoint", seed, "bound", attrs=' mkbound="0"'),
+            "fillpoint-circle": '<setdrawmode mode="face" />\n<setmkbound mk="0" />\n'
+                                + sphere(_centre(2, (0.12, 0, 0.12), dp, 0.3), 0.0731) + "\n"
+                                + '<setdrawmode mode="full" />\n' + fl1
+                                + fill_el("fillpoint", 'x="0.12" y="0" z="0.12"', "void"),
+        }
+        for v, cmd in cases2.items():
+            yield name_of("fill", v, 2, dp), 2, dp, case_xml(cmd, dim=2, dp=dp)
+        p3, s3 = BOX3
+        encl3 = '<setmkbound mk="0" />\n' + box("all", p3, s3) + "\n"
+        seed3 = 'x="0.05" y="0.04" z="0.03"'
+        fb3 = xyz("point", (0, 0, 0)) + "\n    " + xyz("size", (0.1, 0.08, 0.06))
+        cases3 = {
+            "fillbox-void": encl3 + fl1 + fill_el("fillbox", seed3, "void", fb3),
+            "fillpoint-void": encl3 + fl1 + fill_el("fillpoint", seed3, "void"),
+            "fillpoint-border": encl3 + '<setmkbound mk="3" />\n' + fill_el("fillpoint", seed3, "void | border"),
+        }
+        for v, cmd in cases3.items():
+            yield name_of("fill", v, 3, dp), 3, dp, case_xml(cmd, dim=3, dp=dp)
+
+
+def fam_matrix():
+    for dp in DPS:
+        p, s = BOX2
+        sp = ((0, -1, 0), (0.1, 2, 0.06))
+        c2 = (0.05, 0, 0.05)
+        cases2 = {
+            "move-box": '<move x="0.0123" y="0" z="0.0211" />\n<setmkbound mk="0" />\n' + box("solid", *sp),
+            "scale-box": '<scale x="1.5" y="1" z="1.3" />\n<setmkbound mk="0" />\n' + box("all", *sp),
+            "rotate30-box": '<move x="0.1" y="0" z="0.05" />\n<rotate ang="30" x="0" y="1" z="0" />\n'
+                            '<setmkbound mk="0" />\n' + box("solid", *sp),
+            "rotate45-faces": '<move x="0.1" y="0" z="0.05" />\n<rotate ang="45" x="0" y="1" z="0" />\n'
+                              '<setmkbound mk="0" />\n' + box("all", *sp),
+            "rotate90-box": '<move x="0.15" y="0" z="0.02" />\n<rotate ang="90" x="0" y="1" z="0" />\n'
+                            '<setmkbound mk="0" />\n' + box("solid", *sp),
+            "rotate-move-order": '<rotate ang="20" x="0" y="1" z="0" />\n<move x="0.05" y="0" z="0.1" />\n'
+                                 '<setmkbound mk="0" />\n' + box("solid", *sp),
+            "matrixreset": '<move x="0.5" y="0" z="0.5" />\n<matrixreset />\n<setmkbound mk="0" />\n'
+                           + box("solid", *sp),
+            "matrixsave-load": '<move x="0.02" y="0" z="0.01" />\n<matrixsave />\n<move x="0.1" y="0" z="0.1" />\n'
+                               '<setmkbound mk="0" />\n' + box("solid", *sp) + '\n<matrixload />\n<setmkbound mk="1" />\n'
+                               + box("all", (0, -1, 0), (0.05, 2, 0.05)),
+            "move-circle": '<move x="0.0311" y="0" z="0.0427" />\n<setmkbound mk="0" />\n' + sphere(c2, 0.04),
+            "scale-circle": '<scale x="1.5" y="1.5" z="1.5" />\n<setmkbound mk="0" />\n' + sphere(c2, 0.03),
+        }
+        for v, cmd in cases2.items():
+            yield name_of("matrix", v, 2, dp), 2, dp, case_xml(cmd, dim=2, dp=dp)
+        sp3 = ((0, 0, 0), (0.06, 0.04, 0.03))
+        cases3 = {
+            "rotatez30-box": '<move x="0.05" y="0.02" z="0.03" />\n<rotate ang="30" x="0" y="0" z="1" />\n'
+                             '<setmkbound mk="0" />\n' + box("solid", *sp3),
+            "rotatex45-faces": '<move x="0.02" y="0.05" z="0.02" />\n<rotate ang="45" x="1" y="0" z="0" />\n'
+                               '<setmkbound mk="0" />\n' + box("all", *sp3),
+            "move-cyl": '<move x="0.0123" y="0.0234" z="0.0111" />\n<setmkbound mk="0" />\n'
+                        + cylinder((0.04, 0.04, 0), (0.04, 0.04, 0.08), 0.03),
+        }
+        for v, cmd in cases3.items():
+            yield name_of("matrix", v, 3, dp), 3, dp, case_xml(cmd, dim=3, dp=dp)
+
+
+def fam_drawmode():
+    for dp in DPS:
+        for dim, (p, s) in ((2, BOX2), (3, BOX3)):
+            for mode in ("face", "solid", "wire"):
+                yield name_of("drawmode", f"box-{mode}", dim, dp), dim, dp, case_xml(
+                    f'<setdrawmode mode="{mode}" />\n<setmkbound mk="0" />\n' + box("solid", p, s), dim=dim, dp=dp)
+
+
+def fam_redraw():
+    for dp in DPS:
+        p, s = BOX2
+        cases2 = {
+            "fluid-then-tank": '<setmkfluid mk="0" />\n' + box("solid", (0, -1, 0), (0.1, 2, 0.1)) + "\n"
+                               + '<setmkbound mk="0" />\n' + box("bottom | left | right", p, s),
+            "void-cut": '<setmkbound mk="0" />\n' + box("solid", p, s) + "\n<setmkvoid />\n"
+                        + box("solid", (0.05, -1, 0.04), (0.08, 2, 0.2)),
+            "fluid-over-fluid": '<setmkfluid mk="0" />\n' + box("solid", (0, -1, 0), (0.12, 2, 0.1)) + "\n"
+                                + '<setmkfluid mk="1" />\n' + box("solid", (0.06, -1, 0.05), (0.12, 2, 0.1)),
+            "bound-over-bound": '<setmkbound mk="0" />\n' + box("solid", (0, -1, 0), (0.12, 2, 0.1)) + "\n"
+                                + '<setmkbound mk="1" />\n' + box("all", (0.06, -1, 0.05), (0.12, 2, 0.1)),
+            "circle-over-box": '<setmkbound mk="0" />\n' + box("solid", p, s) + "\n" + '<setmkfluid mk="2" />\n'
+                               + sphere((0.1, 0, 0.1), 0.05),
+        }
+        for v, cmd in cases2.items():
+            yield name_of("redraw", v, 2, dp), 2, dp, case_xml(cmd, dim=2, dp=dp)
+        p3, s3 = BOX3
+        yield name_of("redraw", "fluid-then-tank", 3, dp), 3, dp, case_xml(
+            '<setmkfluid mk="0" />\n' + box("solid", (0, 0, 0), (0.05, 0.08, 0.04)) + "\n"
+            + '<setmkbound mk="0" />\n' + box("bottom | left | right | front | back", p3, s3), dim=3, dp=dp)
+
+
+def fam_mk():
+    for dp in DPS:
+        a = box("solid", (0, -1, 0), (0.05, 2, 0.05))
+        b = box("solid", (0.1, -1, 0), (0.05, 2, 0.05))
+        c = box("all", (0, -1, 0.1), (0.15, 2, 0.05))
+        d = box("solid", (0.1, -1, 0.2), (0.05, 2, 0.05))
+        yield name_of("mk", "several", 2, dp), 2, dp, case_xml(
+            f'<setmkbound mk="2" />\n{a}\n<setmkbound mk="0" />\n{b}\n<setmkfluid mk="3" />\n{c}\n'
+            f'<setmkbound mk="1" />\n{d}', dim=2, dp=dp)
+        yield name_of("mk", "mkconfig", 2, dp), 2, dp, case_xml(
+            f'<setmkbound mk="7" />\n{a}\n<setmkfluid mk="4" />\n{c}', dim=2, dp=dp,
+            mkconfig='<mkconfig boundcount="50" fluidcount="5" />')
+        yield name_of("mk", "high", 2, dp), 2, dp, case_xml(
+            f'<setmkbound mk="239" />\n{a}\n<setmkfluid mk="8" />\n{c}', dim=2, dp=dp)
+
+
+def fam_newvar():
+    for dp in DPS:
+        pre = '<newvarcte L="0.2" HT="0.15" />'
+        yield name_of("newvar", "predef", 2, dp), 2, dp, case_xml(
+            '<newvar W="L*0.5" />\n<setmkbound mk="0" />\n'
+            + box("all", (0, -1, 0), ("#W", 2, "#HT")), dim=2, dp=dp, predefinition=pre)
+        # a user variable named like one GenCase defines itself (H: the smoothing length)
+        yield name_of("newvar", "builtin-H", 2, dp), 2, dp, case_xml(
+            '<newvar W="L*0.5" />\n<setmkbound mk="0" />\n'
+            + box("all", (0, -1, 0), ("#W", 2, "#H")), dim=2, dp=dp,
+            predefinition='<newvarcte L="0.2" H="0.15" />')
+        yield name_of("newvar", "dp-expr", 2, dp), 2, dp, case_xml(
+            '<newvar n="7" />\n<setvar n="n+3" />\n<setmkbound mk="0" />\n'
+            + box("bottom | left | right", ("#2*Dp", -1, "#Dp/2"), ("#n*Dp+0.001", 2, "#sqrt(2)*0.1")), dim=2, dp=dp)
+        yield name_of("newvar", "posmin", 3, dp), 3, dp, case_xml(
+            '<newvar a="PosMin_x+0.05" b="max(0.03,Dp*4)" />\n<setmkbound mk="0" />\n'
+            + box("solid", ("#a", "#a", "#a"), ("#b", "#b*1.5", "#pow(b,1)")), dim=3, dp=dp)
+
+
+def fam_shapeonly():
+    for dp in DPS:
+        yield name_of("shapeonly", "setshapemode", 2, dp), 2, dp, case_xml(
+            '<setshapemode>actual | dp | bound</setshapemode>\n<setmkbound mk="0" />\n'
+            + box("bottom | left | right", *BOX2), dim=2, dp=dp)
+        yield name_of("shapeonly", "shapeout", 2, dp), 2, dp, case_xml(
+            '<setmkbound mk="0" />\n' + box("bottom | left | right", *BOX2) + '\n<shapeout file="shape" />',
+            dim=2, dp=dp)
+
+
+def fam_polygon():
+    for dp in DPS:
+        tri = [(0.01, 0, 0.01), (0.15, 0, 0.02), (0.06, 0, 0.14)]
+        quad = [(0.1, 0, 0.0), (0.2, 0, 0.1), (0.1, 0, 0.2), (0.0, 0, 0.1)]
+        pent = [(0.1 + 0.08 * math.cos(math.radians(90 + 72 * k)), 0,
+                 0.1 + 0.08 * math.sin(math.radians(90 + 72 * k))) for k in range(5)]
+        for v, pts in (("triangle", tri), ("diamond", quad), ("pentagon", pent)):
+            yield name_of("polygon", v, 2, dp), 2, dp, case_xml(
+                '<setmkbound mk="0" />\n' + points_el("drawpolygon", pts), dim=2, dp=dp)
+        base = [(0.01, 0.01, 0.0), (0.09, 0.02, 0.0), (0.04, 0.08, 0.0)]
+        ex = '\n    <extrude x="0" y="0" z="0.06" />'
+        yield name_of("extrude", "closed", 3, dp), 3, dp, case_xml(
+            '<setmkbound mk="0" />\n' + points_el("drawextrude", base, ' closed="true"', ex), dim=3, dp=dp)
+        yield name_of("extrude", "open", 3, dp), 3, dp, case_xml(
+            '<setmkbound mk="0" />\n' + points_el("drawextrude", base, ' closed="false"', ex), dim=3, dp=dp)
+        ex2 = '\n    <extrude x="0" y="2" z="0" />\n    <layers vdp="0,1" />'
+        prof = [(0.0, -1, 0.15), (0.0, -1, 0.0), (0.1, -1, 0.0), (0.2, -1, 0.08)]
+        yield name_of("extrude", "profile-layers", 2, dp), 2, dp, case_xml(
+            '<setmkbound mk="0" />\n' + points_el("drawextrude", prof, ' closed="false"', ex2), dim=2, dp=dp)
+
+
+def fam_state():
+    for dp in DPS:
+        b0 = box("solid", (0, -1, 0), (0.05, 2, 0.05))
+        yield name_of("state", "setactive", 2, dp), 2, dp, case_xml(
+            '<setmkbound mk="0" />\n<setactive drawpoints="false" />\n' + box("all", *BOX2)
+            + '\n<setactive drawpoints="true" />\n' + b0, dim=2, dp=dp)
+        lists = ('<list name="step">\n    <move x="0.06" y="0" z="0.03" />\n    '
+                 + box("solid", (0, -1, 0), (0.04, 2, 0.02)).replace("\n", "\n    ") + "\n</list>")
+        yield name_of("state", "runlist-times", 2, dp), 2, dp, case_xml(
+            '<setmkbound mk="0" />\n<runlist name="step" times="3" />', dim=2, dp=dp, lists=lists)
+        yield name_of("state", "resetdraw", 2, dp), 2, dp, case_xml(
+            '<setdrawmode mode="face" />\n<resetdraw />\n<setmkbound mk="0" />\n' + box("solid", *BOX2),
+            dim=2, dp=dp)
+
+
+def fam_constants():
+    variants = {
+        "hdp": dict(hdp=1.5),
+        "speedsound": dict(speedsound=50),
+        "coefsound": dict(coefsound=10),
+        "gravity": dict(g=-5),
+        "rhop0-gamma-coefh": dict(rhop0=1025, gamma=5, coefh=1.2),
+    }
+    for dp in DPS:
+        for v, kw in variants.items():
+            for dim, (p, s) in ((2, BOX2), (3, BOX3)):
+                if dim == 3 and v not in ("hdp", "rhop0-gamma-coefh"):
+                    continue
+                yield name_of("constants", v, dim, dp), dim, dp, case_xml(
+                    '<setmkbound mk="0" />\n' + box("bottom | left | right", p, s), dim=dim, dp=dp,
+                    consts=constants(dim, **kw))
+
+
+def fam_free():
+    """Free drawing (``setfrdrawmode auto="true"``): points off the lattice (FSI2's cylinder)."""
+    for dp in DPS:
+        disc = cylinder((0.1, -1, 0.1), (0.1, 1, 0.1), 0.05)
+        yield name_of("free", "disc", 2, dp), 2, dp, case_xml(
+            '<setmkbound mk="0" />\n<setfrdrawmode auto="true" />\n' + disc + '\n<setfrdrawmode auto="false" />',
+            dim=2, dp=dp)
+        yield name_of("free", "disc-over-box", 2, dp), 2, dp, case_xml(
+            '<setmkfluid mk="1" />\n' + box("solid", (0, -1, 0), (0.2, 2, 0.2)) + '\n<setmkbound mk="0" />\n'
+            '<setfrdrawmode auto="true" />\n' + disc + '\n<setfrdrawmode auto="false" />', dim=2, dp=dp)
+
+
+def fam_refused():
+    """Commands or forms sphflex does not support (it refuses the case): kept to measure them."""
+    for dp in DPS:
+        cases2 = {
+            "drawbeach": points_el("drawbeach", [(0, -1, 0.1), (0, -1, 0), (0.1, -1, 0), (0.2, -1, 0.05)]),
+            "drawprism": points_el("drawprism", [(0, -1, 0), (0.1, -1, 0), (0, -1, 0.1),
+                                                 (0, 1, 0), (0.1, 1, 0), (0, 1, 0.1)]),
+            "drawline": points_el("drawline", [(0.01, 0, 0.02), (0.17, 0, 0.11)]),
+            "drawpoints": points_el("drawpoints", [(0.01, 0, 0.02), (0.05, 0, 0.05), (0.1234, 0, 0.0987)]),
+            "drawtriangle": points_el("drawtriangle", [(0.01, 0, 0.01), (0.15, 0, 0.02), (0.06, 0, 0.14)]),
+            "drawquadri": points_el("drawquadri", [(0.1, 0, 0.0), (0.2, 0, 0.1), (0.1, 0, 0.2), (0.0, 0, 0.1)]),
+            "drawcircle": '<drawcircle radius="0.05">\n    <point x="0.1" y="0" z="0.1" />\n</drawcircle>',
+            "layers-star": box("bottom | left | right", *BOX2, layers="1,-1*,2*"),
+            "redraw": box("solid", *BOX2) + '\n<setmkbound mk="1" />\n<redraw mkbound="0" />',
+            "redrawbox": box("solid", *BOX2) + '\n<setmkbound mk="1" />\n<redrawbox>\n    '
+                         '<point x="0.05" y="-1" z="0.05" />\n    <size x="0.05" y="2" z="0.05" />\n</redrawbox>',
+        }
+        for v, cmd in cases2.items():
+            yield name_of("refused", v, 2, dp), 2, dp, case_xml('<setmkbound mk="0" />\n' + cmd, dim=2, dp=dp)
+        cases3 = {
+            "drawprism": points_el("drawprism", [(0, 0, 0), (0.1, 0, 0), (0, 0.1, 0),
+                                                 (0, 0, 0.05), (0.1, 0, 0.05), (0, 0.1, 0.05)]),
+            "drawellipsoid": '<drawellipsoid radius="0.04">\n    <point x="0.06" y="0.06" z="0.06" />\n'
+                             '    <point x="0.04" y="0.03" z="0.02" />\n</drawellipsoid>',
+        }
+        for v, cmd in cases3.items():
+            yield name_of("refused", v, 3, dp), 3, dp, case_xml('<setmkbound mk="0" />\n' + cmd, dim=3, dp=dp)
+
+
+def fam_default():
+    """No <setdrawmode> at all: GenCase's default draw mode."""
+    for dp in DPS:
+        cases = {
+            (2, "box-solid"): box("solid", *BOX2),
+            (2, "box-all"): box("all", *BOX2),
+            (3, "box-solid"): box("solid", *BOX3),
+            (3, "sphere"): sphere(_centre(3, (0.06, 0.06, 0.06), dp, 0.3), 0.0417),
+            (2, "circle"): sphere(_centre(2, (0.12, 0, 0.12), dp, 0.3), 0.0731),
+            (3, "cyl"): cylinder((0.06, 0.06, 0), (0.06, 0.06, 0.1), 0.03),
+        }
+        for (dim, v), cmd in cases.items():
+            yield name_of("default", v, dim, dp), dim, dp, case_xml(
+                '<setmkbound mk="0" />\n' + cmd, dim=dim, dp=dp, drawmode=None)
+
+
+FAMILIES = (fam_default, fam_box, fam_boxoff, fam_layers, fam_sphere, fam_cylinder, fam_fill, fam_matrix, fam_drawmode,
+            fam_redraw, fam_mk, fam_newvar, fam_shapeonly, fam_polygon, fam_state, fam_constants, fam_free,
+            fam_refused)
+
+
+def all_cases():
+    """Every probe case: ``{name: (dim, dp, xml)}`` in a fixed order."""
+    out = {}
+    for fam in FAMILIES:
+        for name, dim, dp, xml in fam():
+            if name in out:
+                raise ValueError(f"duplicate probe name {name}")
+            out[name] = (dim, dp, xml)
+    return out
+
+
+def family_of(name):
+    """``box_solid_2d_dp0.01`` -> ``box``; the families the doc's table counts."""
+    return name.split("_", 1)[0]
+
+
+def variant_of(name):
+    """``box_solid_2d_dp0.01`` -> ``box_solid_2d`` (the case without its dp)."""
+    return re.sub(r"_dp[0-9.e-]+$", "", name)
+
+
+# -- GenCase output ---------------------------------------------------------------------------
+
+
+def _bi4_values(data):
+    """The scalar values of a JPartDataBi4 file's first item (name -> number or tuple)."""
+    out = {}
+    i = data.find(b"VALUES")
+    u32 = lambda o: struct.unpack_from("<I", data, o)[0]  # noqa: E731
+    # the VALUES block: u32 count, then (u32 len, name, u32 type, payload) per value
+    count = u32(i + 6)
+    pos = i + 6 + 4
+    sizes = {2: 4, 7: 4, 8: 4, 10: 8, 12: 8, 23: 24}
+    for _ in range(count):
+        ln = u32(pos)
+        if ln <= 0 or ln > 64:
+            break
+        name = data[pos + 4:pos + 4 + ln].decode("ascii", "replace")
+        pos += 4 + ln
+        tp = u32(pos)
+        pos += 4
+        if tp == 1:                                   # text
+            n = u32(pos)
+            out[name] = data[pos + 4:pos + 4 + n].decode("ascii", "replace")
+            pos += 4 + n
+        elif tp in sizes:
+            raw = data[pos:pos + sizes[tp]]
+            if tp == 12:
+                out[name] = struct.unpack("<d", raw)[0]
+            elif tp == 23:
+                out[name] = struct.unpack("<3d", raw)
+            elif tp == 10:
+                out[name] = struct.unpack("<q", raw)[0]
+            else:
+                out[name] = struct.unpack("<i", raw)[0]
+            pos += sizes[tp]
+        else:
+            break
+    return out
+
+
+def _bi4_array(data, name):
+    key = b"ARRAY" + struct.pack("<I", len(name)) + name.encode()
+    i = data.find(key)
+    if i < 0:
+        raise ValueError(f"array {name} not in the .bi4 file")
+    pos = i + len(key)
+    _hide, tp, count, size = struct.unpack_from("<4I", data, pos)
+    pos += 16
+    if tp == 8:
+        return np.frombuffer(data, "<u4", count, pos).copy()
+    if tp == 23:
+        return np.frombuffer(data, "<f8", count * 3, pos).reshape(count, 3).copy()
+    if tp == 22:
+        return np.frombuffer(data, "<f4", count * 3, pos).reshape(count, 3).astype(float)
+    raise ValueError(f"array {name}: type {tp} not read")
+
+
+def read_gencase(outdir, case="Case"):
+    """GenCase's particles and constants from ``outdir/Case.bi4`` and ``outdir/Case.xml``."""
+    from lxml import etree
+
+    data = open(os.path.join(outdir, case + ".bi4"), "rb").read()
+    vals = _bi4_values(data)
+    idp = _bi4_array(data, "Idp")
+    pos = _bi4_array(data, "Posd")
+    order = np.argsort(idp, kind="stable")
+    idp, pos = idp[order], pos[order]
+    tree = etree.parse(os.path.join(outdir, case + ".xml"))
+    parts = tree.find(".//execution/particles")
+    blocks = []
+    for el in parts:
+        if not isinstance(el.tag, str) or el.tag not in TYPE_CODES:
+            continue
+        blocks.append({"mk": int(el.get("mk")), "type": TYPE_CODES[el.tag], "begin": int(el.get("begin")),
+                       "count": int(el.get("count"))})
+    consts = {}
+    for k, tag in (("dp", "dp"), ("h", "h"), ("b", "b"), ("massbound", "massbound"), ("massfluid", "massfluid"),
+                   ("gamma", "gamma"), ("rhop0", "rhop0"), ("cflnumber", "cflnumber")):
+        el = tree.find(f".//execution/constants/{tag}")
+        consts[k] = float(el.get("value"))
+    # the .bi4 holds them in double precision: prefer those
+    for k, key in (("dp", "Dp"), ("h", "H"), ("b", "B"), ("massbound", "MassBound"), ("massfluid", "MassFluid"),
+                   ("gamma", "Gamma"), ("rhop0", "Rhop0")):
+        if isinstance(vals.get(key), float):
+            consts[k] = vals[key]
+    g = tree.find(".//execution/constants/gravity")
+    consts["gravity"] = [float(g.get(a)) for a in "xyz"]
+    consts["cs0"] = math.sqrt(consts["b"] * consts["gamma"] / consts["rhop0"])
+    d2 = tree.find(".//execution/constants/data2d")
+    consts["data2d"] = d2 is not None and d2.get("value") == "true"
+    if len(idp) != sum(b["count"] for b in blocks) or not np.array_equal(idp, np.arange(len(idp))):
+        raise ValueError("GenCase's .bi4 ids do not match its particle blocks")
+    return pos, blocks, consts
+
+
+# -- compact encoding ----------------------------------------------------------------------------
+
+LATTICE_TOL = 1e-6   # in dp: a particle this close to a lattice point is on the lattice
+
+
+def lattice_split(pos, pmin, dp, dim):
+    """(on-lattice mask, integer indices) of positions relative to ``pmin`` in units of ``dp``."""
+    rel = (np.asarray(pos, float) - np.asarray(pmin, float)) / dp
+    idx = np.rint(rel)
+    on = np.all(np.abs(rel - idx) < LATTICE_TOL, axis=1)
+    if dim == 2:
+        on &= np.abs(pos[:, 1] - pmin[1]) < 1e-12 + LATTICE_TOL * dp
+    return on, idx.astype(np.int64)
+
+
+def encode_runs(ijk):
+    """Lattice indices -> flat list of runs ``[i0, j, k, length, ...]`` along x (sorted k, j, i)."""
+    if len(ijk) == 0:
+        return []
+    ijk = np.asarray(ijk, np.int64)
+    o = np.lexsort((ijk[:, 0], ijk[:, 1], ijk[:, 2]))
+    s = ijk[o]
+    brk = np.ones(len(s), bool)
+    brk[1:] = ~((s[1:, 1] == s[:-1, 1]) & (s[1:, 2] == s[:-1, 2]) & (s[1:, 0] == s[:-1, 0] + 1))
+    starts = np.flatnonzero(brk)
+    lens = np.diff(np.append(starts, len(s)))
+    runs = np.c_[s[starts], lens]
+    return runs.ravel().tolist()
+
+
+def decode_runs(runs):
+    r = np.asarray(runs, np.int64).reshape(-1, 4)
+    if not len(r):
+        return np.zeros((0, 3), np.int64)
+    total = int(r[:, 3].sum())
+    rep = np.repeat(np.arange(len(r)), r[:, 3])
+    first = np.repeat(np.cumsum(r[:, 3]) - r[:, 3], r[:, 3])
+    out = np.empty((total, 3), np.int64)
+    out[:, 0] = r[rep, 0] + (np.arange(total) - first)
+    out[:, 1] = r[rep, 1]
+    out[:, 2] = r[rep, 2]
+    return out
+
+
+def case_geometry(xml):
+    """(dim, dp, pointmin) read from a probe case's XML (as GenCase reads it: plain numbers)."""
+    from lxml import etree
+
+    root = etree.fromstring(xml.encode())
+    d = root.find(".//geometry/definition")
+    pmin = [float(d.find("pointmin").get(a)) for a in "xyz"]
+    pmax = [float(d.find("pointmax").get(a)) for a in "xyz"]
+    return (2 if pmin[1] == pmax[1] else 3), float(d.get("dp")), pmin
+
+
+def encode_reference(xml, pos, blocks, consts):
+    dim, dp, pmin = case_geometry(xml)
+    out_blocks = []
+    for b in blocks:
+        p = pos[b["begin"]:b["begin"] + b["count"]]
+        on, idx = lattice_split(p, pmin, dp, dim)
+        out_blocks.append({**b, "runs": encode_runs(idx[on]),
+                           "free": np.asarray(p[~on], np.float32).round(7).tolist()})
+    return {"xml": xml, "dim": dim, "dp": dp, "pointmin": pmin, "blocks": out_blocks, "constants": consts}
+
+
+def load_reference(path=REFERENCE):
+    with gzip.open(path, "rt") as fh:
+        return json.load(fh)
+
+
+def save_reference(ref, path=REFERENCE):
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    text = json.dumps(ref, separators=(",", ":"), sort_keys=True)
+    with gzip.GzipFile(path, "wb", mtime=0, compresslevel=9) as fh:
+        fh.write(text.encode())
+
+
+# -- comparison -----------------------------------------------------------------------------
+
+CONST_KEYS = ("dp", "h", "b", "cs0", "massbound", "massfluid", "gamma", "rhop0")
+CONST_RTOL = 1e-9
+FREE_TOL = 1e-6   # metres: free particles match within this distance
+
+
+def _gencase_type(t):
+    t = np.asarray(t).astype(int).copy()
+    t[t == 4] = 1          # sphflex's structure code; GenCase calls them moving
+    return t
+
+
+def compare_case(entry, workdir):
+    """Run sphflex on one stored case; returns a dict of differences (``ok`` when none)."""
+    from sphflex.cases import load_case
+
+    res = {"ok": False, "missing": 0, "extra": 0, "wrong": 0, "blocks": True, "constants": [], "error": None,
+           "gencase_error": entry.get("gencase_error")}
+    os.makedirs(workdir, exist_ok=True)
+    path = os.path.join(workdir, "Case_Def.xml")
+    with open(path, "w") as fh:
+        fh.write(entry["xml"])
+    try:
+        case = load_case(path)
+        ps = case.particles
+    except Exception as exc:          # noqa: BLE001 - a refusal is a result here
+        text = str(exc).splitlines()[0] if str(exc) else ""
+        text = re.sub(r"^.*?Case_Def\.xml:\d+: ", "", text)        # the temporary path
+        text = re.sub(r" \(accepted: [^)]*\)", "", text)          # the list of known commands
+        res["error"] = f"{type(exc).__name__}: {text}"
+        if entry.get("gencase_error"):
+            res["ok"] = True          # both refuse the case
+        return res
+    if entry.get("gencase_error"):
+        res["error"] = "sphflex accepts a case GenCase refused"
+        return res
+    dim, dp, pmin = entry["dim"], entry["dp"], entry["pointmin"]
+    # reference: cell -> (mk, type); free points with labels
+    ref_cells, ref_lab, ref_free, ref_free_lab = [], [], [], []
+    for b in entry["blocks"]:
+        c = decode_runs(b["runs"])
+        ref_cells.append(c)
+        ref_lab.append(np.tile([b["mk"], b["type"]], (len(c), 1)))
+        if b["free"]:
+            f = np.asarray(b["free"], float).reshape(-1, 3)
+            ref_free.append(f)
+            ref_free_lab.append(np.tile([b["mk"], b["type"]], (len(f), 1)))
+    ref_cells = np.concatenate(ref_cells) if ref_cells else np.zeros((0, 3), np.int64)
+    ref_lab = np.concatenate(ref_lab) if ref_lab else np.zeros((0, 2), np.int64)
+    pos = np.asarray(ps.pos, float)
+    lab = np.c_[np.asarray(ps.mk, int), _gencase_type(ps.type)]
+    on, idx = lattice_split(pos, pmin, dp, dim)
+    m, e, w = _diff_cells(ref_cells, ref_lab, idx[on], lab[on])
+    res["missing"], res["extra"], res["wrong"] = m, e, w
+    res["cells"] = _diff_detail(ref_cells, ref_lab, idx[on], lab[on])
+    # free points
+    rf = np.concatenate(ref_free) if ref_free else np.zeros((0, 3))
+    rfl = np.concatenate(ref_free_lab) if ref_free_lab else np.zeros((0, 2), int)
+    of, ofl = pos[~on], lab[~on]
+    fm, fe, fw = _diff_free(rf, rfl, of, ofl)
+    res["missing"] += fm
+    res["extra"] += fe
+    res["wrong"] += fw
+    res["free"] = (len(rf), len(of))
+    got_blocks = [(int(b.mk), int(_gencase_type([b.type_code])[0]), int(b.count)) for b in case.blocks]
+    want_blocks = [(b["mk"], b["type"], b["count"]) for b in entry["blocks"]]
+    res["blocks"] = got_blocks == want_blocks
+    res["got_blocks"], res["want_blocks"] = got_blocks, want_blocks
+    c = case.constants
+    for k in CONST_KEYS:
+        want, got = entry["constants"][k], float(getattr(c, k))
+        if not math.isclose(got, want, rel_tol=CONST_RTOL, abs_tol=0.0):
+            res["constants"].append(f"{k}: sphflex {got!r}, GenCase {want!r}")
+    if list(c.gravity) != entry["constants"]["gravity"]:
+        res["constants"].append(f"gravity: sphflex {list(c.gravity)}, GenCase {entry['constants']['gravity']}")
+    if (c.dim == 2) != entry["constants"]["data2d"]:
+        res["constants"].append(f"dim: sphflex {c.dim}, GenCase data2d={entry['constants']['data2d']}")
+    res["ok"] = res["missing"] == res["extra"] == res["wrong"] == 0 and res["blocks"] and not res["constants"]
+    return res
+
+
+def _keys(cells):
+    cells = np.asarray(cells, np.int64).reshape(-1, 3)
+    off = 1 << 20
+    return ((cells[:, 2] + off) << 42) | ((cells[:, 1] + off) << 21) | (cells[:, 0] + off)
+
+
+def _diff_cells(rc, rl, oc, ol):
+    """(missing, extra, wrong label) between two multisets of labelled lattice cells."""
+    rk, ok_ = _keys(rc), _keys(oc)
+    ru, rcount = np.unique(rk, return_counts=True)
+    ou, ocount = np.unique(ok_, return_counts=True)
+    common, ri, oi = np.intersect1d(ru, ou, return_indices=True)
+    both = np.minimum(rcount[ri], ocount[oi]).sum() if len(common) else 0
+    missing = int(len(rk) - both)
+    extra = int(len(ok_) - both)
+    # labels: compare the first label found for each common cell
+    rfirst = dict(zip(rk[::-1].tolist(), map(tuple, np.asarray(rl)[::-1].tolist())))
+    ofirst = dict(zip(ok_[::-1].tolist(), map(tuple, np.asarray(ol)[::-1].tolist())))
+    wrong = sum(rfirst[k] != ofirst[k] for k in common.tolist())
+    return missing, extra, int(wrong)
+
+
+def _diff_detail(rc, rl, oc, ol, limit=12):
+    """A few of the differing cells (for --verbose and for the doc)."""
+    rk, ok_ = _keys(rc), _keys(oc)
+    rmap = dict(zip(rk.tolist(), map(tuple, rl.tolist())))
+    omap = dict(zip(ok_.tolist(), map(tuple, ol.tolist())))
+    rcell = dict(zip(rk.tolist(), map(tuple, np.asarray(rc).reshape(-1, 3).tolist())))
+    ocell = dict(zip(ok_.tolist(), map(tuple, np.asarray(oc).reshape(-1, 3).tolist())))
+    miss = sorted(rcell[k] for k in set(rmap) - set(omap))
+    extra = sorted(ocell[k] for k in set(omap) - set(rmap))
+    wrong = sorted((rcell[k], rmap[k], omap[k]) for k in set(rmap) & set(omap) if rmap[k] != omap[k])
+    return {"missing": miss[:limit], "extra": extra[:limit], "wrong": wrong[:limit],
+            "missing_all": miss, "extra_all": extra}
+
+
+def _diff_free(rf, rfl, of, ofl):
+    if not len(rf) and not len(of):
+        return 0, 0, 0
+    if not len(rf) or not len(of):
+        return len(rf), len(of), 0
+    from scipy.spatial import cKDTree
+
+    t = cKDTree(of)
+    d, j = t.query(rf, distance_upper_bound=FREE_TOL)
+    used = set()
+    missing = wrong = 0
+    for a, (dist, b) in enumerate(zip(d, j)):
+        if not np.isfinite(dist) or b in used:
+            missing += 1
+            continue
+        used.add(b)
+        if np.any(rfl[a] != ofl[b]):
+            wrong += 1
+    return missing, len(of) - len(used), wrong
+
+
+def describe(res):
+    if res["ok"]:
+        return "match" + (" (both refuse)" if res.get("gencase_error") else "")
+    if res["error"]:
+        return f"refused by sphflex: {res['error']}" if not res.get("gencase_error") or "accepts" not in res["error"] \
+            else res["error"]
+    bits = [f"missing {res['missing']}", f"extra {res['extra']}", f"wrong mk/type {res['wrong']}"]
+    if not res["blocks"]:
+        bits.append(f"blocks {res['got_blocks']} vs GenCase {res['want_blocks']}")
+    if res["constants"]:
+        bits.append("constants " + "; ".join(res["constants"]))
+    return "mismatch: " + ", ".join(bits)
+
+
+# -- commands -----------------------------------------------------------------------------------
+
+
+def cmd_write(args):
+    cases = all_cases()
+    for name, (dim, dp, xml) in cases.items():
+        if args.only and args.only not in name:
+            continue
+        d = os.path.join(args.dir, name)
+        os.makedirs(d, exist_ok=True)
+        with open(os.path.join(d, "Case_Def.xml"), "w") as fh:
+            fh.write(xml)
+    print(f"wrote {len(cases)} cases under {args.dir}")
+
+
+def cmd_oracle(args):
+    cases = all_cases()
+    ref = {"gencase": None, "cases": {}}
+    if os.path.exists(args.out):
+        ref = load_reference(args.out)
+    if not args.only:
+        ref["cases"] = {}
+    done = refused = 0
+    for name, (dim, dp, xml) in cases.items():
+        if args.only and args.only not in name:
+            continue
+        d = os.path.join(args.dir, name)
+        os.makedirs(d, exist_ok=True)
+        with open(os.path.join(d, "Case_Def.xml"), "w") as fh:
+            fh.write(xml)
+        out = os.path.join(d, "out")
+        shutil.rmtree(out, ignore_errors=True)
+        proc = subprocess.run(["nice", "-n", "19", os.path.abspath(args.gencase), "Case_Def", "out/Case",
+                               "-save:all"], cwd=d, capture_output=True, text=True, timeout=300)
+        log = proc.stdout + proc.stderr
+        m = re.search(r"GenCase v[0-9.]+", log)
+        if m and not ref.get("gencase"):
+            ref["gencase"] = m.group(0)
+        ok = proc.returncode == 0 and os.path.exists(os.path.join(out, "Case.bi4"))
+        if ok:
+            try:
+                pos, blocks, consts = read_gencase(out)
+                ref["cases"][name] = encode_reference(xml, pos, blocks, consts)
+                done += 1
+                continue
+            except Exception as exc:      # noqa: BLE001
+                log += f"\n(reading the output failed: {exc})"
+        tail = [ln for ln in log.strip().splitlines() if ln.strip()][-6:]
+        ref["cases"][name] = {"xml": xml, "gencase_error": "\n".join(tail)}
+        refused += 1
+        print(f"{name}: GenCase refused (rc={proc.returncode}): {tail[-3:]}")
+    ref["cases"] = dict(sorted(ref["cases"].items()))
+    save_reference(ref, args.out)
+    print(f"{done} cases stored, {refused} refused by GenCase -> {args.out} ({os.path.getsize(args.out)} bytes)")
+
+
+def cmd_compare(args):
+    ref = load_reference(args.ref)
+    workdir = args.dir or tempfile.mkdtemp(prefix="gencase_probes_")
+    fams = {}
+    n = matched = 0
+    mismatched = []
+    t0 = time.time()
+    for name, entry in ref["cases"].items():
+        if args.only and args.only not in name:
+            continue
+        res = compare_case(entry, os.path.join(workdir, name))
+        n += 1
+        if not res["ok"]:
+            mismatched.append((name, describe(res)))
+        matched += res["ok"]
+        f = fams.setdefault(family_of(name), [0, 0])
+        f[0] += res["ok"]
+        f[1] += 1
+        print(f"{name}: {describe(res)}")
+        if args.verbose and not res["ok"] and "cells" in res:
+            cd = res["cells"]
+            for k in ("missing", "extra", "wrong"):
+                if cd[k]:
+                    print(f"    {k}: {cd[k]}")
+    print()
+    for f, (a, b) in fams.items():
+        print(f"  {f:<12} {a:>4} / {b}")
+    print(f"total: {matched} of {n} cases match ({time.time() - t0:.1f} s)")
+    if args.known:
+        import importlib
+
+        known = importlib.import_module("tests.regression.test_gencase_probes").KNOWN_MISMATCHES
+        add = [x for x in mismatched if x[0] not in known]
+        gone = [x for x in known if x not in dict(mismatched) and (not args.only or args.only in x)]
+        print(f"\nKNOWN_MISMATCHES: {len(add)} to add, {len(gone)} to remove")
+        for name, text in add:
+            print(f'    "{name}":\n        "<what differs>: {text}",')
+        for name in gone:
+            print(f"    remove {name!r} (matches now)")
+    if not args.dir:
+        shutil.rmtree(workdir, ignore_errors=True)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    w = sub.add_parser("write", help="write the probe cases as DIR/<name>/Case_Def.xml")
+    w.add_argument("dir")
+    w.add_argument("--only", help="only the cases whose name contains this")
+    o = sub.add_parser("oracle", help="run GenCase on each case and store the reference data")
+    o.add_argument("dir")
+    o.add_argument("--gencase", required=True, help="path of the GenCase binary (v5.0.185)")
+    o.add_argument("--only", help="only the cases whose name contains this (merged into the file)")
+    o.add_argument("--out", default=REFERENCE)
+    c = sub.add_parser("compare", help="run sphflex on every stored case and compare")
+    c.add_argument("dir", nargs="?")
+    c.add_argument("--only")
+    c.add_argument("--ref", default=REFERENCE)
+    c.add_argument("--verbose", "-v", action="store_true", help="also print some of the differing cells")
+    c.add_argument("--known", action="store_true",
+                   help="list the KNOWN_MISMATCHES entries of tests/regression/test_gencase_probes.py to add / remove")
+    args = ap.parse_args(argv)
+    {"write": cmd_write, "oracle": cmd_oracle, "compare": cmd_compare}[args.cmd](args)
+
+
+if __name__ == "__main__":
+    sys.path.insert(0, ROOT)
+    main()
