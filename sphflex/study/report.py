@@ -188,18 +188,27 @@ def write_report(study, out_dir, points, meta, echo=None):
           f"{study.threads} thread(s) per run. Wall time: the runs' time-stepping loops, set-up and compilation apart. "
           "Error: 100 (value / reference - 1); order: ln(|e_coarse| / |e_fine|) / ln(dp_coarse / dp_fine) "
           "against the next coarser run.", ""]
+    # a reference that is the same for every run goes in a line under the table, not a column
+    common = {}
+    for m in study.metrics:
+        refs = {_md(r.get(f"{m.name}_ref")) for r in rows if r.get(f"{m.name}_ref") is not None}
+        if len(refs) == 1:
+            common[m.name] = refs.pop()
     head = list(study.grid) + ["status", "particles", "steps", "wall [s]"]
     for m in study.metrics:
-        head += [f"{m.name}", f"{m.name} ref", f"{m.name} error", f"{m.name} order"]
+        head += [f"{m.name}"] + ([] if m.name in common else [f"{m.name} ref"]) + [f"{m.name} error",
+                                                                                  f"{m.name} order"]
     md.append("| " + " | ".join(head) + " |")
     md.append("|" + "---|" * len(head))
     for r in rows:
         cells = [_md(r.get(k)) for k in study.grid] + [_md(r["status"]), _md(r.get("particles"), "int"),
                                                         _md(r.get("steps"), "int"), _md(r.get("wall_s"), "s")]
         for m in study.metrics:
-            cells += [_md(r.get(m.name)), _md(r.get(f"{m.name}_ref")), _md(r.get(f"{m.name}_error"), "pct"),
-                      _md(r.get(f"{m.name}_order"), "order")]
+            cells += [_md(r.get(m.name))] + ([] if m.name in common else [_md(r.get(f"{m.name}_ref"))])
+            cells += [_md(r.get(f"{m.name}_error"), "pct"), _md(r.get(f"{m.name}_order"), "order")]
         md.append("| " + " | ".join(cells) + " |")
+    if common:
+        md += ["", "References: " + ", ".join(f"{k} {v}" for k, v in common.items()) + "."]
     failed = [r for r in rows if r.get("error")]
     if failed:
         md += ["", "Runs that did not give every metric:", ""]

@@ -162,7 +162,7 @@ def test_report_of_stored_runs_against_hand_computed_values(tmp_path):
     row1 = dict(zip(head, lines[2].split(";")))
     assert float(row1["amp_error [%]"]) == pytest.approx(4.0, rel=1e-5) and row1["status"] == "finished"
     md = (out / "study.md").read_text()
-    assert "| 8 | finished | 100 | 1,000 | 9.5 | 0.052 | 0.05 | +4.00 % | 2.32 |" in md
+    assert "| 8 | finished | 100 | 1,000 | 9.5 | 0.052 | +4.00 % | 2.32 |" in md and "References: amp 0.05." in md
     assert "bad variable" in md
     assert (out / "study_error.png").stat().st_size > 5000
 
