@@ -948,15 +948,21 @@ def describe(res):
 # -- commands -----------------------------------------------------------------------------------
 
 
+def write_case(root, name, xml):
+    """Write one case as ``root/<name>/Case_Def.xml``; returns its folder."""
+    d = os.path.join(root, name)
+    os.makedirs(d, exist_ok=True)
+    with open(os.path.join(d, "Case_Def.xml"), "w") as fh:
+        fh.write(xml)
+    return d
+
+
 def cmd_write(args):
     cases = all_cases()
     for name, (dim, dp, xml) in cases.items():
         if args.only and args.only not in name:
             continue
-        d = os.path.join(args.dir, name)
-        os.makedirs(d, exist_ok=True)
-        with open(os.path.join(d, "Case_Def.xml"), "w") as fh:
-            fh.write(xml)
+        write_case(args.dir, name, xml)
     print(f"wrote {len(cases)} cases under {args.dir}")
 
 
@@ -971,10 +977,7 @@ def cmd_oracle(args):
     for name, (dim, dp, xml) in cases.items():
         if args.only and args.only not in name:
             continue
-        d = os.path.join(args.dir, name)
-        os.makedirs(d, exist_ok=True)
-        with open(os.path.join(d, "Case_Def.xml"), "w") as fh:
-            fh.write(xml)
+        d = write_case(args.dir, name, xml)
         out = os.path.join(d, "out")
         shutil.rmtree(out, ignore_errors=True)
         proc = subprocess.run(["nice", "-n", "19", os.path.abspath(args.gencase), "Case_Def", "out/Case",
