@@ -209,7 +209,7 @@ class Drawer:
     def cmd_rotate(self, el):
         r = self.r
         r.check_attrs(el, ("ang", "x", "y", "z"))
-        ang = math.radians(r.num(el, "ang", required=True))
+        ang = -math.radians(r.num(el, "ang", required=True))      # GenCase turns by -ang (probe family "rotate")
         axis = np.array([r.num(el, k, 0.0) for k in "xyz"])
         norm = np.linalg.norm(axis)
         if norm == 0:

@@ -445,12 +445,6 @@ KNOWN_MISMATCHES = {
         "rotate turns the other way in GenCase (-ang); edge cells differ: missing 17, extra 28, wrong 0",
     "matrix_rotate45-faces_2d_dp0.0137":
         "rotate turns the other way in GenCase (-ang); edge cells differ: missing 12, extra 26, wrong 0",
-    "matrix_rotate90-box_2d_dp0.008":
-        "rotate turns the other way in GenCase (-ang); edge cells differ: missing 111, extra 116, wrong 0",
-    "matrix_rotate90-box_2d_dp0.01":
-        "rotate turns the other way in GenCase (-ang); edge cells differ: missing 76, extra 76, wrong 0",
-    "matrix_rotate90-box_2d_dp0.0137":
-        "rotate turns the other way in GenCase (-ang); edge cells differ: missing 39, extra 53, wrong 0",
     "matrix_rotatex45-faces_3d_dp0.008":
         "rotate turns the other way in GenCase (-ang); edge cells differ: missing 146, extra 182, wrong 0",
     "matrix_rotatex45-faces_3d_dp0.01":

@@ -178,9 +178,11 @@ def test_matrix_move_and_rotate(case_file):
     assert moved.particles.pos[:, 0].min() == pytest.approx(0.5)
     rot = load_case(case_file('<rotate ang="90" x="0" y="1" z="0" /><setmkfluid mk="0" />'
                               + box("solid", (0, -1, 0), (1, 2, 0.0))))
-    # a horizontal line of 11 points becomes a vertical one (x -> -z about +y)
+    # a horizontal line of 11 points becomes a vertical one; GenCase turns by -ang (probe cases
+    # matrix_rotate90-box_*: tests/regression/test_gencase_probes.py), so x -> +z about +y
     k = ij(rot)
     assert len(k) == 11 and len(set(k[:, 0])) == 1 and len(set(k[:, 2])) == 11
+    assert rot.particles.pos[:, 2].min() == pytest.approx(0.0, abs=1e-12) and rot.particles.pos[:, 2].max() > 0.9
 
 
 def test_inactive_points_then_reset(case_file):
