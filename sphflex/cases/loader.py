@@ -161,7 +161,7 @@ def load_case(path: str, dp: float | None = None, variables=None) -> Case:
     # constants that need the particles
     g = float(np.linalg.norm(cst["gravity"]))
     if cst["hswl_auto"]:
-        hswl = float(pos[fluid, 2].max() - pos[fluid, 2].min()) if fluid.any() else 0.0
+        hswl = _tallest_fluid_column(pos[fluid], definition.dp)
     else:
         hswl = cst["hswl"]
     dim = lat.dim
@@ -232,6 +232,22 @@ def _replace(case, **kw):
 
 
 # -- sections ----------------------------------------------------------------------------------
+def _tallest_fluid_column(pos, dp):
+    """GenCase's automatic hswl: the largest height of fluid in one lattice column (top minus
+    bottom fluid particle with the same x, y), measured on the probe cases of
+    docs/gencase-probes.md (it equals the case's overall fluid height while the fluid is one block)."""
+    if not len(pos):
+        return 0.0
+    cols = np.round(pos[:, :2] / dp).astype(np.int64)
+    _, inv = np.unique(cols, axis=0, return_inverse=True)
+    inv = inv.ravel()
+    top = np.full(inv.max() + 1, -np.inf)
+    bot = np.full(inv.max() + 1, np.inf)
+    np.maximum.at(top, inv, pos[:, 2])
+    np.minimum.at(bot, inv, pos[:, 2])
+    return float((top - bot).max())
+
+
 CONSTANT_TAGS = {"lattice", "gravity", "rhop0", "rhopgradient", "hswl", "gamma", "speedsystem",
                  "coefsound", "speedsound", "coefh", "hdp", "cflnumber", "h", "b", "massbound",
                  "massfluid"}

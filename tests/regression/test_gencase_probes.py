@@ -309,15 +309,6 @@ KNOWN_MISMATCHES = {
     "fill_fillpoint-circle_2d_dp0.0137":
         "sphere: centre snapped to the lattice, r rounded to whole dp; hswl: GenCase takes the tallest fluid column"
         ": missing 0, extra 11, wrong 12, constants",
-    "fill_fillpoint-fluid_2d_dp0.008":
-        "particles match; hswl: GenCase takes the tallest fluid column (+1 dp when filled)"
-        ": missing 0, extra 0, wrong 0, constants",
-    "fill_fillpoint-fluid_2d_dp0.01":
-        "particles match; hswl: GenCase takes the tallest fluid column (+1 dp when filled)"
-        ": missing 0, extra 0, wrong 0, constants",
-    "fill_fillpoint-fluid_2d_dp0.0137":
-        "particles match; hswl: GenCase takes the tallest fluid column (+1 dp when filled)"
-        ": missing 0, extra 0, wrong 0, constants",
     "fill_fillpoint-void_2d_dp0.008":
         "particles match; hswl: GenCase takes the tallest fluid column (+1 dp when filled)"
         ": missing 0, extra 0, wrong 0, constants",
@@ -348,8 +339,6 @@ KNOWN_MISMATCHES = {
     "free_disc-over-box_2d_dp0.008":
         "free drawing: GenCase draws ceil(r/dp) rings spaced r/n apart, sphflex rings at k dp"
         ": missing 168, extra 149, wrong 0, constants",
-    "free_disc-over-box_2d_dp0.01":
-        "particles match; hswl: GenCase takes the tallest fluid column: missing 0, extra 0, wrong 0, constants",
     "free_disc-over-box_2d_dp0.0137":
         "free drawing: GenCase draws ceil(r/dp) rings spaced r/n apart, sphflex rings at k dp"
         ": missing 63, extra 54, wrong 0, constants",
@@ -463,24 +452,6 @@ KNOWN_MISMATCHES = {
         "the sphere / cylinder rounding rule: missing 7, extra 2, wrong 0",
     "matrix_scale-circle_2d_dp0.0137":
         "the sphere / cylinder rounding rule: missing 0, extra 1, wrong 0",
-    "mk_high_2d_dp0.008":
-        "particles match; hswl: GenCase takes the tallest fluid column: missing 0, extra 0, wrong 0, constants",
-    "mk_high_2d_dp0.01":
-        "particles match; hswl: GenCase takes the tallest fluid column: missing 0, extra 0, wrong 0, constants",
-    "mk_high_2d_dp0.0137":
-        "particles match; hswl: GenCase takes the tallest fluid column: missing 0, extra 0, wrong 0, constants",
-    "mk_mkconfig_2d_dp0.008":
-        "particles match; hswl: GenCase takes the tallest fluid column: missing 0, extra 0, wrong 0, constants",
-    "mk_mkconfig_2d_dp0.01":
-        "particles match; hswl: GenCase takes the tallest fluid column: missing 0, extra 0, wrong 0, constants",
-    "mk_mkconfig_2d_dp0.0137":
-        "particles match; hswl: GenCase takes the tallest fluid column: missing 0, extra 0, wrong 0, constants",
-    "mk_several_2d_dp0.008":
-        "particles match; hswl: GenCase takes the tallest fluid column: missing 0, extra 0, wrong 0, constants",
-    "mk_several_2d_dp0.01":
-        "particles match; hswl: GenCase takes the tallest fluid column: missing 0, extra 0, wrong 0, constants",
-    "mk_several_2d_dp0.0137":
-        "particles match; hswl: GenCase takes the tallest fluid column: missing 0, extra 0, wrong 0, constants",
     "newvar_builtin-H_2d_dp0.008":
         "GenCase's own variable H (smoothing length) replaces the user's H: missing 11, extra 45, wrong 0",
     "newvar_builtin-H_2d_dp0.01":
@@ -506,29 +477,9 @@ KNOWN_MISMATCHES = {
     "redraw_circle-over-box_2d_dp0.008":
         "sphere: centre snapped to the lattice, r rounded to whole dp; hswl: GenCase takes the tallest fluid column"
         ": missing 0, extra 0, wrong 8, constants",
-    "redraw_circle-over-box_2d_dp0.01":
-        "particles match; hswl: GenCase takes the tallest fluid column: missing 0, extra 0, wrong 0, constants",
     "redraw_circle-over-box_2d_dp0.0137":
         "sphere: centre snapped to the lattice, r rounded to whole dp; hswl: GenCase takes the tallest fluid column"
         ": missing 5, extra 0, wrong 12, constants",
-    "redraw_fluid-over-fluid_2d_dp0.008":
-        "particles match; hswl: GenCase takes the tallest fluid column: missing 0, extra 0, wrong 0, constants",
-    "redraw_fluid-over-fluid_2d_dp0.01":
-        "particles match; hswl: GenCase takes the tallest fluid column: missing 0, extra 0, wrong 0, constants",
-    "redraw_fluid-over-fluid_2d_dp0.0137":
-        "particles match; hswl: GenCase takes the tallest fluid column: missing 0, extra 0, wrong 0, constants",
-    "redraw_fluid-then-tank_2d_dp0.008":
-        "particles match; hswl: GenCase takes the tallest fluid column: missing 0, extra 0, wrong 0, constants",
-    "redraw_fluid-then-tank_2d_dp0.01":
-        "particles match; hswl: GenCase takes the tallest fluid column: missing 0, extra 0, wrong 0, constants",
-    "redraw_fluid-then-tank_2d_dp0.0137":
-        "particles match; hswl: GenCase takes the tallest fluid column: missing 0, extra 0, wrong 0, constants",
-    "redraw_fluid-then-tank_3d_dp0.008":
-        "particles match; hswl: GenCase takes the tallest fluid column: missing 0, extra 0, wrong 0, constants",
-    "redraw_fluid-then-tank_3d_dp0.01":
-        "particles match; hswl: GenCase takes the tallest fluid column: missing 0, extra 0, wrong 0, constants",
-    "redraw_fluid-then-tank_3d_dp0.0137":
-        "particles match; hswl: GenCase takes the tallest fluid column: missing 0, extra 0, wrong 0, constants",
     "refused_drawbeach_2d_dp0.008":
         "sphflex refuses <drawbeach>; GenCase draws it",
     "refused_drawbeach_2d_dp0.01":
