@@ -33,8 +33,10 @@ def _empty():
 def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=False, layers=(0.0,)):
     """Cells of an axis-aligned box ``[pmin, pmax]``.
 
-    ``solid``: all cells of the box (grown by each layer offset); otherwise the selected
-    ``faces``, each moved outwards by ``layer * dp`` for every layer, extents unchanged.
+    ``solid``: all cells of the box (grown by each layer offset); otherwise, for every layer,
+    the selected ``faces`` of the box grown by ``layer * dp`` on each side that has a selected
+    face (GenCase: the layers of two faces meet at their corner; probe family ``layers`` of
+    docs/gencase-probes.md).
     ``interior_only``: the solid box without its outer cell layer (draw mode ``solid``).
     """
     pmin = np.asarray(pmin, float)
@@ -52,15 +54,24 @@ def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=Fals
                 hi.append(h_)
             out.append(_block(lat, lo, hi))
             continue
+        # the box grown by the layer's offset on each side whose face is drawn (so that the
+        # layers of two drawn faces meet at their corner), then those faces of the grown box
+        gmin, gmax = pmin.copy(), pmax.copy()
+        for face in faces:
+            axis, side = FACE_AXIS[face]
+            if side:
+                gmax[axis] = pmax[axis] + off
+            else:
+                gmin[axis] = pmin[axis] - off
         for face in faces:
             axis, side = FACE_AXIS[face]
             lo, hi = [], []
             for a in range(3):
                 if a == axis:
-                    c = pmax[a] + off if side else pmin[a] - off
+                    c = gmax[a] if side else gmin[a]
                     l_, h_ = _range(lat, c, c, a)
                 else:
-                    l_, h_ = _range(lat, pmin[a], pmax[a], a)
+                    l_, h_ = _range(lat, gmin[a], gmax[a], a)
                 lo.append(l_)
                 hi.append(h_)
             out.append(_block(lat, lo, hi))

@@ -348,60 +348,6 @@ KNOWN_MISMATCHES = {
     "free_disc_2d_dp0.0137":
         "free drawing: GenCase draws ceil(r/dp) rings spaced r/n apart, sphflex rings at k dp"
         ": missing 63, extra 42, wrong 0",
-    "layers_bottom-left-right-front-back-half_3d_dp0.01":
-        "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 7, extra 0, wrong 0",
-    "layers_bottom-left-right-front-back-half_3d_dp0.0137":
-        "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 34, extra 0, wrong 0",
-    "layers_bottom-left-right-front-back-minus1_3d_dp0.008":
-        "negative layer: GenCase shrinks the face extent with the box: missing 0, extra 148, wrong 0",
-    "layers_bottom-left-right-front-back-minus1_3d_dp0.01":
-        "negative layer: GenCase shrinks the face extent with the box: missing 0, extra 112, wrong 0",
-    "layers_bottom-left-right-front-back-minus1_3d_dp0.0137":
-        "negative layer: GenCase shrinks the face extent with the box: missing 0, extra 72, wrong 0",
-    "layers_bottom-left-right-front-back-mixed_3d_dp0.008":
-        "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 90, extra 0, wrong 0",
-    "layers_bottom-left-right-front-back-mixed_3d_dp0.01":
-        "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 72, extra 0, wrong 0",
-    "layers_bottom-left-right-front-back-mixed_3d_dp0.0137":
-        "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 52, extra 0, wrong 0",
-    "layers_bottom-left-right-front-back-one_3d_dp0.008":
-        "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 90, extra 0, wrong 0",
-    "layers_bottom-left-right-front-back-one_3d_dp0.01":
-        "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 72, extra 0, wrong 0",
-    "layers_bottom-left-right-front-back-one_3d_dp0.0137":
-        "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 52, extra 0, wrong 0",
-    "layers_bottom-left-right-front-back-pos_3d_dp0.008":
-        "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 376, extra 0, wrong 0",
-    "layers_bottom-left-right-front-back-pos_3d_dp0.01":
-        "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 304, extra 0, wrong 0",
-    "layers_bottom-left-right-front-back-pos_3d_dp0.0137":
-        "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 224, extra 0, wrong 0",
-    "layers_bottom-left-right-half_2d_dp0.008":
-        "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 1, extra 0, wrong 0",
-    "layers_bottom-left-right-minus1_2d_dp0.008":
-        "negative layer: GenCase shrinks the face extent with the box: missing 0, extra 4, wrong 0",
-    "layers_bottom-left-right-minus1_2d_dp0.01":
-        "negative layer: GenCase shrinks the face extent with the box: missing 0, extra 4, wrong 0",
-    "layers_bottom-left-right-minus1_2d_dp0.0137":
-        "negative layer: GenCase shrinks the face extent with the box: missing 0, extra 4, wrong 0",
-    "layers_bottom-left-right-mixed_2d_dp0.008":
-        "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 2, extra 0, wrong 0",
-    "layers_bottom-left-right-mixed_2d_dp0.01":
-        "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 2, extra 0, wrong 0",
-    "layers_bottom-left-right-mixed_2d_dp0.0137":
-        "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 2, extra 0, wrong 0",
-    "layers_bottom-left-right-one_2d_dp0.008":
-        "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 2, extra 0, wrong 0",
-    "layers_bottom-left-right-one_2d_dp0.01":
-        "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 2, extra 0, wrong 0",
-    "layers_bottom-left-right-one_2d_dp0.0137":
-        "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 2, extra 0, wrong 0",
-    "layers_bottom-left-right-pos_2d_dp0.008":
-        "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 8, extra 0, wrong 0",
-    "layers_bottom-left-right-pos_2d_dp0.01":
-        "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 8, extra 0, wrong 0",
-    "layers_bottom-left-right-pos_2d_dp0.0137":
-        "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 8, extra 0, wrong 0",
     "layers_top-half_3d_dp0.01":
         "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 0, extra 99, wrong 0",
     "matrix_move-circle_2d_dp0.008":
