@@ -52,7 +52,7 @@ def prepare_case(study, out_dir, write=True):
 
 
 def _state(run_dir, tmax):
-    """"finished", "interrupted" (a checkpoint to resume from), "failed", or "new"."""
+    """"finished", "unstable", "interrupted" (a checkpoint to resume from), "failed", or "new"."""
     meta = os.path.join(run_dir, "run.json")
     info = None
     if os.path.exists(meta):
@@ -63,6 +63,8 @@ def _state(run_dir, tmax):
             info = None
     if info and info.get("status") == "finished" and abs(float(info.get("tmax", -1)) - tmax) <= 1e-9 * max(1, tmax):
         return "finished"
+    if info and info.get("status") == "unstable":
+        return "unstable"       # it would go unstable again: reported, not rerun (--overwrite reruns it)
     if os.path.exists(os.path.join(run_dir, "restart.h5")):
         return "interrupted"
     if os.path.isdir(run_dir) and os.listdir(run_dir):
@@ -220,8 +222,8 @@ def run_study(study, out_dir=None, executor="local", jobs=None, resume=False, ov
         state = _state(run_dir, study.tmax)
         if report_only:
             continue
-        if state == "finished":
-            skipped.append(p.name)
+        if state in ("finished", "unstable"):
+            skipped.append((p.name, state))
             continue
         words = run_words(study, case_path, p, run_dir, resume=(state == "interrupted"))
         tasks.append({"name": p.name, "words": words, "log": os.path.join(out_dir, "logs", f"{p.name}.log"),
@@ -237,8 +239,10 @@ def run_study(study, out_dir=None, executor="local", jobs=None, resume=False, ov
             warnings.warn(f"--jobs {jobs} x {study.threads} thread(s) per run = {n_busy} > {cores} cores: the runs "
                           "will slow each other down and their wall times will not be comparable", stacklevel=2)
             say(f"warning: --jobs {jobs} x {study.threads} thread(s) per run = {n_busy} > {cores} cores")
-        say(f"study {study.name}: {len(points)} run(s); {len(skipped)} finished already, "
-            f"{sum(t['state'] == 'interrupted' for t in tasks)} to resume, "
+        say(f"study {study.name}: {len(points)} run(s); {sum(st == 'finished' for _, st in skipped)} finished already, "
+            + (f"{sum(st == 'unstable' for _, st in skipped)} unstable (not rerun; --overwrite reruns them), "
+               if any(st == "unstable" for _, st in skipped) else "")
+            + f"{sum(t['state'] == 'interrupted' for t in tasks)} to resume, "
             f"{sum(t['state'] != 'interrupted' for t in tasks)} to start; executor {executor}, {jobs} at a time")
 
     if executor == "slurm" and tasks and not report_only:

@@ -379,3 +379,21 @@ def test_dask_jobqueue_cluster_from_the_study_file():
     finally:
         cluster.close()
     assert "#SBATCH" in script and "-p short" in script and "--cpus-per-task=2" in script and "01:00:00" in script
+
+
+def test_run_states_decide_what_resume_does(tmp_path):
+    from sphflex.study.driver import _state
+
+    d = tmp_path / "r"
+    assert _state(str(d), 1.0) == "new"
+    d.mkdir()
+    (d / "run.log").write_text("x")
+    assert _state(str(d), 1.0) == "failed"                     # started afresh (--overwrite)
+    (d / "restart.h5").write_text("")
+    assert _state(str(d), 1.0) == "interrupted"                # continued with --resume
+    (d / "run.json").write_text(json.dumps({"status": "unstable", "tmax": 1.0}))
+    assert _state(str(d), 1.0) == "unstable"                   # not rerun: it would blow up again
+    (d / "run.json").write_text(json.dumps({"status": "finished", "tmax": 0.5}))
+    assert _state(str(d), 1.0) == "interrupted"                # finished to a shorter tmax: continued
+    (d / "run.json").write_text(json.dumps({"status": "finished", "tmax": 1.0}))
+    assert _state(str(d), 1.0) == "finished"
