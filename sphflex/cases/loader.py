@@ -238,7 +238,9 @@ def _tallest_fluid_column(pos, dp):
     docs/gencase-probes.md (it equals the case's overall fluid height while the fluid is one block)."""
     if not len(pos):
         return 0.0
-    cols = np.round(pos[:, :2] / dp).astype(np.int64)
+    # lattice column indices counted from the lowest fluid particle: neighbours differ by one
+    # whatever the lattice's offset (x / dp alone could round two columns half a dp off together)
+    cols = np.round((pos[:, :2] - pos[:, :2].min(axis=0)) / dp).astype(np.int64)
     _, inv = np.unique(cols, axis=0, return_inverse=True)
     inv = inv.ravel()
     top = np.full(inv.max() + 1, -np.inf)

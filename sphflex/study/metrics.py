@@ -57,7 +57,7 @@ def statistic(metric, t, y, t_end=None):
 
 
 def run_value(metric, run_dir, dim=None):
-    """``(value, t_end)`` of the metric on the run; raises CaseError when the record or column is missing."""
+    """``(value, t_end, unit)`` of the metric on the run (``t_end``: the record's last time); raises CaseError when the record or column is missing."""
     path = os.path.join(run_dir, metric.record)
     if not os.path.exists(path):
         raise CaseError(f"metric {metric.name}: the run has no record {metric.record}")

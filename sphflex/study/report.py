@@ -175,7 +175,6 @@ def write_report(study, out_dir, points, meta, echo=None):
     say = echo or (lambda text: None)
     rows = collect(study, out_dir, points, meta)
     cols = columns(study)
-    units = {}
     header = []
     for c in cols:
         header.append({"wall_s": "wall_s [s]", "compile_s": "compile_s [s]", "dp": "dp [m]"}.get(c, c)
@@ -220,7 +219,7 @@ def write_report(study, out_dir, points, meta, echo=None):
     say("\n".join(md[4:4 + 2 + len(rows)]))
     say(f"wrote {os.path.join(out_dir, 'study.csv')}, study.md" + (", study_error.png" if plot else ""))
     return {"rows": rows, "columns": cols, "csv": os.path.join(out_dir, "study.csv"),
-            "md": os.path.join(out_dir, "study.md"), "plot": plot, "units": units}
+            "md": os.path.join(out_dir, "study.md"), "plot": plot}
 
 
 def _plot(study, rows, path):

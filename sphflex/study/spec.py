@@ -52,7 +52,6 @@ except ImportError:  # pragma: no cover - Python 3.10
     import tomli as tomllib
 
 STATS = ("mean", "amplitude", "frequency", "period_mean", "value_at", "time_average", "min", "max", "final")
-PERIODIC = ("mean", "amplitude", "frequency")
 OPTIONS = ("dp", "precision", "substeps")       # grid keys that are `sphflex run` options
 PRECISIONS = ("float64", "float32")
 NAME_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
@@ -103,9 +102,6 @@ class Study:
     slurm: dict = field(default_factory=dict)
     case_given: str = ""        # the case as the study file names it
 
-    @property
-    def base(self):
-        return os.path.dirname(os.path.abspath(self.path))
 
     def points(self):
         keys = list(self.grid)

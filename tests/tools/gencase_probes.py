@@ -225,17 +225,17 @@ def fam_boxoff():
     for dp in DPS:
         for fill in ("solid", "all"):
             yield name_of("boxoff", fill, 2, dp), 2, dp, case_xml(
-                f'<setmkbound mk="0" />\n' + box(fill, (0.0031, -1, 0.0177), (0.1234, 2, 0.0987)), dim=2, dp=dp)
+                '<setmkbound mk="0" />\n' + box(fill, (0.0031, -1, 0.0177), (0.1234, 2, 0.0987)), dim=2, dp=dp)
             yield name_of("boxoff", fill, 3, dp), 3, dp, case_xml(
-                f'<setmkbound mk="0" />\n' + box(fill, (0.0031, 0.0113, 0.0177), (0.0734, 0.0655, 0.0587)),
+                '<setmkbound mk="0" />\n' + box(fill, (0.0031, 0.0113, 0.0177), (0.0734, 0.0655, 0.0587)),
                 dim=3, dp=dp)
             # pointmin half a dp off the box: every face is a tie between two points
             pmin2 = (PMIN[2][0] - dp / 2, 0, PMIN[2][2] - dp / 2)
             yield name_of("boxtie", fill, 2, dp), 2, dp, case_xml(
-                f'<setmkbound mk="0" />\n' + box(fill, *BOX2), dim=2, dp=dp, pmin=pmin2, pmax=PMAX[2])
+                '<setmkbound mk="0" />\n' + box(fill, *BOX2), dim=2, dp=dp, pmin=pmin2, pmax=PMAX[2])
             pmin3 = tuple(c - dp / 2 for c in PMIN[3])
             yield name_of("boxtie", fill, 3, dp), 3, dp, case_xml(
-                f'<setmkbound mk="0" />\n' + box(fill, *BOX3), dim=3, dp=dp, pmin=pmin3)
+                '<setmkbound mk="0" />\n' + box(fill, *BOX3), dim=3, dp=dp, pmin=pmin3)
 
 
 LAYERS = {"pos": "0,1,2", "neg": "-1,0", "mixed": "-2,-1,0,1", "one": "1", "minus1": "-1", "half": "0,0.5"}

@@ -122,11 +122,6 @@ def _accuracy_row(section, across):
     row = next(ln for ln in lines if ln.startswith(f"| {across} |"))
     cell = dict(zip(head, (c.strip() for c in row.strip("|").split("|"))))
 
-    if "uy_mean" not in cell:       # the table of the former benchmark script: mm and % in fixed columns
-        vals = [float(c.replace("%", "").replace(",", "")) for c in list(cell.values())[5:]]
-        return dict(zip(["uy_mean", "uy_amp", "ux_mean", "ux_amp", "f", "e_uy_mean", "e_uy_amp", "e_ux_mean",
-                         "e_ux_amp", "e_f"], vals))
-
     def num(key, scale=1.0):
         return float(cell[key].replace("%", "").replace(",", "")) * scale
 
