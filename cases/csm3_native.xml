@@ -7,7 +7,8 @@
        free end face at x = 0.6;
      * the clamp's last column lies on the cylinder surface (x = 0.249), where a particle clamp
        supports the beam; a box of clamp particles completes the sphere there at fine dp;
-     * the second-order deformation gradient (sphflex <gradient value="2"/>).
+     * the second-order deformation gradient (sphflex <gradient value="2"/>, the default), and
+       <bodyshape value="particles"/>: the boxes drawn are the particles' extent, not the beam's faces.
      Box corners lie on lattice points (GenCase rounds them to the nearest).
      For 8 particles across: sphflex run cases/csm3_native.xml, with the option var across=8. -->
 <case>
@@ -71,6 +72,7 @@
                     <constitmodel value="1" comment="Constitutive model 1:Plane Strain (2D), 2:Plane Stress (2D), 3:St. Venant Kirchhoff (3D)" />
                     <hgfactor value="0.0" comment="Hourglass correction factor: keep as low as possible (default=0)" />
                     <gradient value="2" comment="sphflex extension: second-order deformation gradient" />
+                    <bodyshape value="particles" comment="sphflex extension: every particle is a dp x dp cell of the beam (drawn as the particles' extent)" />
                 </flexstrucbody>
             </flexstrucs>
         </special>

@@ -99,6 +99,7 @@
                     <constitmodel value="1" comment="1: plane strain" />
                     <hgfactor value="0.0" />
                     <gradient value="#gradient" comment="sphflex extension: 2 second-order deformation gradient, 1 as DualSPHysics" />
+                    <bodyshape value="particles" comment="sphflex extension: every particle is a dp x dp cell of the plate (drawn as the particles' extent, not as the plate's faces)" />
                 </flexstrucbody>
             </flexstrucs>
         </special>

@@ -19,7 +19,7 @@ from .errors import CaseError, RunUnstable, SphflexError, Where
 def open_case(path, dp=None, variables=None) -> Case:
     """A ``*_Def.xml`` (particles generated now) or a ``gencase`` ``.h5`` output."""
     if path.endswith((".h5", ".hdf5")):
-        from .io.hdf5 import read_particles
+        from .io.hdf5 import drawn_of, read_particles
 
         if not os.path.exists(path):
             raise CaseError("particle file not found", Where(file=path))
@@ -32,7 +32,7 @@ def open_case(path, dp=None, variables=None) -> Case:
         if cj is None:
             raise CaseError("the particle file holds no case (/case/json)", Where(file=path))
         ps = ParticleSet(pos=arrays["pos"], vel=arrays["vel"], rho=arrays["rho"], mass=arrays["mass"],
-                         mk=arrays["mk"], type=arrays["type"])
+                         mk=arrays["mk"], type=arrays["type"], drawn=drawn_of(arrays))
         return Case.from_dict(cj, xml=cx or "", particles=ps)
     return load_case(path, dp=dp, variables=variables)
 

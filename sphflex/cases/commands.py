@@ -271,14 +271,15 @@ class Drawer:
             vals.append(self.r.value(lay, p, "layer offset"))
         return tuple(vals)
 
-    def _emit(self, el, cells=None, free=None):
-        """Paint the current mk (or void) on cells / free points; count what was drawn."""
+    def _emit(self, el, cells=None, free=None, box=None):
+        """Paint the current mk (or void) on cells / free points; count what was drawn.
+        ``box``: the cells are a solid axis-aligned box (lo, hi), whose faces the canvas keeps."""
         if not self.st.draw_points:
             return
         label = self.label(el)
         n = 0
         if cells is not None and cells.size:
-            self.canvas.paint(cells, label)
+            self.canvas.paint(cells, label, box=box)
             n += cells.size
         if free is not None and len(free):
             self.canvas.paint_free(free, label)
@@ -355,7 +356,11 @@ class Drawer:
         mode = self.st.mode
         if mode == "face" and solid:
             solid, faces = False, set(shapes.FACES)
+        box = None
         if self.aligned():
+            if solid and mode != "wire":
+                g = max(layers) * self.lat.dp      # a solid box with layers is the largest grown box
+                box = (lo - g, hi + g)
             if mode == "wire":
                 cells = shapes.box_edges(self.lat, lo, hi)
             else:
@@ -365,7 +370,7 @@ class Drawer:
                     cells = np.union1d(cells, shapes.box_aligned(self.lat, lo, hi, sorted(faces), False, layers=layers))
         else:
             cells = self._box_rotated(el, p0, p1, solid, faces, layers)
-        self._emit(el, cells)
+        self._emit(el, cells, box=box)
 
     def _box_rotated(self, el, p0, p1, solid, faces, layers):
         if self.st.mode in ("wire", "solid"):

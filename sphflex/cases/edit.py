@@ -10,11 +10,12 @@ from lxml import etree
 from ..errors import CaseError
 
 
-def edited_case(path, constants=None, probes=None, origin=None) -> str:
+def edited_case(path, constants=None, probes=None, origin=None, flexstruc=None) -> str:
     """The text of the case ``path`` with ``constants`` (element name of ``<constantsdef>`` ->
     value; ``auto="false"`` set where the element has ``auto``) and ``probes`` (a list of
     ``{"name", "dt" (optional), "points": [[x, y, z], ...]}``, added to
-    ``<execution><special><probes>``). ``origin`` names who asked, for the error messages."""
+    ``<execution><special><probes>``) and ``flexstruc`` (``<flexstrucbody>`` child -> value, e.g.
+    ``{"gradient": 1}``, set in every body). ``origin`` names who asked, for the error messages."""
     who = f"{origin}: " if origin else ""
     try:
         tree = etree.parse(path)
@@ -29,6 +30,16 @@ def edited_case(path, constants=None, probes=None, origin=None) -> str:
         el.set("value", repr(float(value)) if isinstance(value, float) else str(value))
         if "auto" in el.attrib:
             el.set("auto", "false")
+    if flexstruc:
+        bodies = root.findall("execution/special/flexstrucs/flexstrucbody")
+        if not bodies:
+            raise CaseError(f"{who}the case {path} has no <flexstrucbody> to set {sorted(flexstruc)} in")
+        for body in bodies:
+            for name, value in flexstruc.items():
+                el = body.find(name)
+                if el is None:
+                    el = etree.SubElement(body, name)
+                el.set("value", str(value))
     if probes:
         execution = root.find("execution")
         if execution is None:

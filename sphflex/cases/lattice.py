@@ -171,15 +171,27 @@ class Canvas:
         self.labels = np.empty(0, dtype=np.int32)
         self.free_pos = np.empty((0, 3), dtype=np.float64)
         self.free_lab = np.empty(0, dtype=np.int32)
+        # what a flexible structure needs to know of the drawing (docs/structures.md, "The drawn
+        # body"), kept sparse: the label a point had before a later command replaced it, and, for
+        # points of solid axis-aligned boxes less than a dp from a face, the gaps from the point to
+        # the box's six faces (-x, +x, -y, +y, -z, +z) in dp
+        self.prev_cells = np.empty(0, dtype=np.int64)
+        self.prev_labels = np.empty(0, dtype=np.int32)
+        self.gap_cells = np.empty(0, dtype=np.int64)
+        self.gap_vals = np.empty((0, 6), dtype=np.float32)
 
     # -- lattice points --------------------------------------------------------------------
-    def paint(self, cells, label: int | None):
-        """Give ``cells`` the label ``label`` (``None`` removes them: void)."""
+    def paint(self, cells, label: int | None, box=None):
+        """Give ``cells`` the label ``label`` (``None`` removes them: void).
+
+        ``box`` (lo, hi): the cells are those of this solid axis-aligned box; their gaps to its
+        faces are kept for the points near them (:meth:`drawn_info`)."""
         cells = np.unique(np.asarray(cells, dtype=np.int64))
         if cells.size == 0:
             return
         keep = ~np.isin(self.cells, cells, assume_unique=True)
         old_c, old_l = self.cells[keep], self.labels[keep]
+        self._track(cells, self.cells[~keep], self.labels[~keep], label, box)
         if len(self.free_lab):
             self._drop_free_near(self.lat.position(cells))
         if label is None:
@@ -190,6 +202,48 @@ class Canvas:
         alll = np.concatenate([old_l, np.full(cells.size, label, dtype=np.int32)])
         order = np.argsort(allc, kind="stable")
         self.cells, self.labels = allc[order], alll[order]
+
+    def _track(self, cells, over_c, over_l, label, box):
+        """Keep the replaced labels and the face gaps of the newly painted ``cells``."""
+        drop = np.isin(self.prev_cells, cells)
+        pc, pl = self.prev_cells[~drop], self.prev_labels[~drop]
+        if label is not None:
+            ch = over_l != label
+            pc = np.concatenate([pc, over_c[ch]])
+            pl = np.concatenate([pl, over_l[ch]])
+        o = np.argsort(pc, kind="stable")
+        self.prev_cells, self.prev_labels = pc[o], pl[o]
+        drop = np.isin(self.gap_cells, cells)
+        gc, gv = self.gap_cells[~drop], self.gap_vals[~drop]
+        if label is not None and box is not None:
+            lat = self.lat
+            k = self.lat.unlinear(cells).astype(np.float64)
+            a = (np.asarray(box[0], float) - lat.pmin) / lat.dp
+            b = (np.asarray(box[1], float) - lat.pmin) / lat.dp
+            gaps = np.empty((len(cells), 6))
+            gaps[:, 0::2] = k - a
+            gaps[:, 1::2] = b - k
+            if lat.dim == 2:
+                gaps[:, 2:4] = np.inf
+            near = np.min(gaps, axis=1) < 1.0 - EPS
+            gc = np.concatenate([gc, cells[near]])
+            gv = np.concatenate([gv, gaps[near].astype(np.float32)])
+        o = np.argsort(gc, kind="stable")
+        self.gap_cells, self.gap_vals = gc[o], gv[o]
+
+    def drawn_info(self, cells):
+        """For lattice ``cells``: the label each had before a later command replaced it (-1:
+        none) and its gaps to the faces of the solid box that drew it, in dp (NaN: not drawn by
+        a solid axis-aligned box, or a dp or more from every face; inf: the 2-D y axis)."""
+        cells = np.asarray(cells, dtype=np.int64)
+        prev = np.full(len(cells), -1, dtype=np.int32)
+        gaps = np.full((len(cells), 6), np.nan)
+        for src_c, src_v, out in ((self.prev_cells, self.prev_labels, prev), (self.gap_cells, self.gap_vals, gaps)):
+            if len(src_c):
+                i = np.minimum(np.searchsorted(src_c, cells), len(src_c) - 1)
+                hit = src_c[i] == cells
+                out[hit] = src_v[i[hit]]
+        return prev, gaps
 
     def label_of(self, cells):
         """Labels of ``cells`` (-1 where empty)."""

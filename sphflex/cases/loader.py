@@ -18,7 +18,7 @@ from . import motion as motion_mod
 from .commands import Drawer
 from .gauges import read_gauges
 from .lattice import Lattice
-from .model import (TYPE_FLUID, Block, Case,
+from .model import (TYPE_FLUID, TYPE_STRUCTURE, Block, Case,
                     Constants, Definition, Domain, FlexStrucBody, ParticleSet)
 from .parameters import DOMAIN_FIXED_KEYS, PARAMETER_RANGES, SPECS, defaults
 from .probes import read_probes
@@ -201,7 +201,8 @@ def load_case(path: str, dp: float | None = None, variables=None) -> Case:
         rho[fluid] = _initial_density(constants, lat, pos[fluid], cst["rhopgradient"])
     initials = _apply_initials(r, parts.get("initials"), pos, labels, vel, rho, mkconfig, constants, lat)
     mass = np.where(fluid, massfluid, massbound).astype(np.float64)
-    particles = ParticleSet(pos=pos, vel=vel, rho=rho, mass=mass, mk=labels.astype(np.int32), type=types)
+    particles = ParticleSet(pos=pos, vel=vel, rho=rho, mass=mass, mk=labels.astype(np.int32), type=types,
+                            drawn=_drawn_info(canvas, order, types))
 
     probe_names = {}
     boundary_mkbounds = {b.mkbound for b in blocks if b.mkbound is not None}
@@ -407,9 +408,15 @@ def _mk_list(r: Reader, el, name):
 
 
 #: sphflex extension <gradient value=...> of <flexstrucbody>: the order of the deformation gradient
-DEFAULT_GRADIENT = 1
+#: (2: exact for quadratic fields, the default; 1: DualSPHysics' first-order corrected kernel gradient)
+DEFAULT_GRADIENT = 2
 
 FLEX_VALUES = ("density", "youngmod", "poissratio", "constitmodel", "hgfactor", "damping", "gradient")
+#: sphflex extension <bodyshape value=...> of <flexstrucbody> (docs/structures.md, "The drawn body"):
+#: "drawn" (default with the second-order gradient): particle volumes integrate the drawn shape and
+#: particles drawn inside a clamp belong to it; "particles" (default with gradient 1, as
+#: DualSPHysics): every particle is a dp^dim cell of the body
+BODYSHAPES = ("drawn", "particles")
 
 
 def _read_flexstrucs(r: Reader, el):
@@ -420,10 +427,16 @@ def _read_flexstrucs(r: Reader, el):
     for body in r.children(el, {"flexstrucbody"}):
         r.check_attrs(body, ("mkbound", "mkclamp"))
         vals = {}
-        for ch in r.children(body, set(FLEX_VALUES)):
-            if ch.tag in vals:
+        shape = None
+        for ch in r.children(body, set(FLEX_VALUES) | {"bodyshape"}):
+            if ch.tag in vals or (ch.tag == "bodyshape" and shape is not None):
                 raise r.error(ch, f"<{ch.tag}> is given more than once")
             r.check_attrs(ch, ("value",))
+            if ch.tag == "bodyshape":
+                shape = r.str_(ch, "value", required=True).strip().lower()
+                if shape not in BODYSHAPES:
+                    raise r.error(ch, f"bodyshape = {shape!r} is not a valid choice", list(BODYSHAPES))
+                continue
             vals[ch.tag] = r.num(ch, "value", required=True)
         for req in ("density", "youngmod", "poissratio", "constitmodel"):
             if req not in vals:
@@ -449,7 +462,7 @@ def _read_flexstrucs(r: Reader, el):
             mkbound=r.int_(body, "mkbound", required=True), mkclamp=_mk_list(r, body, "mkclamp"),
             density=vals["density"], youngmod=vals["youngmod"], poissratio=vals["poissratio"],
             constitmodel=int(cm), hgfactor=hg, line=body.sourceline, damping=vals.get("damping", 0.0),
-            gradient=int(grad)))
+            gradient=int(grad), bodyshape=shape or ("drawn" if grad == 2 else "particles")))
     return out
 
 
@@ -493,6 +506,20 @@ def _make_blocks(r, canvas, labels, mkconfig, motions, floatings, flexstrucs, po
                             Where(file=r.path, line=m.line, element="objreal"),
                             sorted(b.mkbound for b in blocks if b.mkbound is not None))
     return blocks, np.concatenate(order)
+
+
+def _drawn_info(canvas, order, types):
+    """What the drawing says of the structure particles (:class:`ParticleSet` ``drawn``)."""
+    idx = np.nonzero(types == TYPE_STRUCTURE)[0]
+    if not len(idx):
+        return None
+    src = order[idx]                     # index in canvas.points(): lattice points first
+    lattice = src < len(canvas.cells)
+    under = np.full(len(idx), -1, dtype=np.int32)
+    gaps = np.full((len(idx), 6), np.nan)
+    u, g = canvas.drawn_info(canvas.cells[src[lattice]])
+    under[lattice], gaps[lattice] = u, g
+    return {"idx": idx.astype(np.int64), "under": under, "gaps": gaps}
 
 
 def _check_flexstrucs(r, flex_el, flexstrucs, blocks, mkconfig):

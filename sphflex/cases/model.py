@@ -120,7 +120,8 @@ class FlexStrucBody:
     hgfactor: float
     line: int | None = None
     damping: float = 0.0       # sphflex extension: velocity damping [1/s] (static solutions)
-    gradient: int = 1          # sphflex extension: 1 first-order corrected gradient (DualSPHysics), 2 second-order
+    gradient: int = 2          # sphflex extension: 2 second-order gradient weights, 1 first-order (DualSPHysics)
+    bodyshape: str = "drawn"   # sphflex extension: "drawn" the body is the shape drawn, "particles" dp^dim each
 
 
 @dataclass(frozen=True)
@@ -141,6 +142,10 @@ class ParticleSet:
     mass: np.ndarray           # (N,) float64
     mk: np.ndarray             # (N,) int32
     type: np.ndarray           # (N,) int8, TYPE_* codes
+    #: what the drawing says of the structure particles (None: no structure, or not known):
+    #: ``idx`` their indices, ``under`` the mk each replaced when drawn (-1: none), ``gaps`` (n, 6)
+    #: the gaps to the faces of the solid box that drew it, in dp (NaN unknown); see Canvas.drawn_info
+    drawn: dict | None = None
 
     @property
     def n(self) -> int:

@@ -71,7 +71,17 @@ def write_particles(path, case, arrays: dict, attrs: dict | None = None, include
 
 
 def particle_arrays(ps) -> dict:
-    return {"pos": ps.pos, "vel": ps.vel, "rho": ps.rho, "mass": ps.mass, "mk": ps.mk, "type": ps.type}
+    out = {"pos": ps.pos, "vel": ps.vel, "rho": ps.rho, "mass": ps.mass, "mk": ps.mk, "type": ps.type}
+    if getattr(ps, "drawn", None) is not None:      # the drawn shape of the structures (gencase output)
+        out.update({f"drawn_{k}": v for k, v in ps.drawn.items()})
+    return out
+
+
+def drawn_of(arrays):
+    """The ``drawn`` entry of a ParticleSet from arrays read back (None when absent)."""
+    if "drawn_idx" not in arrays:
+        return None
+    return {k: arrays[f"drawn_{k}"] for k in ("idx", "under", "gaps")}
 
 
 def read_particles(path):

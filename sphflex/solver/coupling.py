@@ -47,6 +47,10 @@ class BoundaryDriver:
         ps = case.particles
         first = case.mkconfig["mkboundfirst"]
         body_mk = {b.mk for b in bodies}
+        # the particles of a structure's block drawn inside one of its clamps move with that clamp
+        block_mk = ps.mk.astype(np.int64).copy()
+        for b in bodies:
+            block_mk[b.to_clamp] = b.to_clamp_mk
         self.motions = []
         rows = []
         for obj in case.motion:
@@ -55,7 +59,7 @@ class BoundaryDriver:
             mk = obj.ref + first
             if mk in body_mk:       # a structure is driven by its clamps, not by <motion>
                 continue
-            sel = np.nonzero(ps.mk == mk)[0]
+            sel = np.nonzero(block_mk == mk)[0]
             if not len(sel):
                 continue
             self.motions.append((BlockMotion(obj), sel))

@@ -114,7 +114,15 @@ class Simulation:
             self._nosps = np.zeros((0, 6), dtype=dt)
         # a coupled scene: the fluid sees the structure particles as boundary particles
         self.coupled = bool(self.scene.has_fluid and case.flexstrucs)
-        bd = ~fl if self.coupled else ~fl & ~st
+        # flexible structures: Total-Lagrangian bodies (their clamps stay in the boundary group;
+        # so do the particles of a structure's block drawn inside its clamps)
+        from .structure import Body
+
+        self.bodies = [Body(case, fx, dt) for fx in case.flexstrucs]
+        integrated = np.zeros(len(st), dtype=bool)
+        for body in self.bodies:
+            integrated[body.idx[:body.ns]] = True
+        bd = ~fl if self.coupled else ~fl & ~integrated
         b = self.bound = Group("bound", int(bd.sum()), dt)
         b.add("pos", (3,), values=ps.pos[bd])
         b.add("vel", (3,), values=ps.vel[bd])
@@ -124,10 +132,6 @@ class Simulation:
         b.add("id", dtype=np.int64, values=np.nonzero(bd)[0])
         b.add("mk", dtype=np.int32, values=ps.mk[bd])
         b.add("type", dtype=np.int8, values=ps.type[bd])
-        # flexible structures: Total-Lagrangian bodies (their clamps stay in the boundary group)
-        from .structure import Body
-
-        self.bodies = [Body(case, fx, dt) for fx in case.flexstrucs]
         for body in self.bodies:
             body.pos_pre = body.pos.copy()
             body.vel_pre = body.vel.copy()
@@ -337,8 +341,7 @@ class Simulation:
                 # force on a structure particle = massbound x (acceleration per unit boundary mass)
                 k = 0
                 for bd_ in self.bodies:
-                    np.multiply(self.fsi_acc[k:k + bd_.ns, :3], bd_.dtype.type(self.case.constants.massbound / bd_.mass),
-                                out=bd_.ext)
+                    np.multiply(self.fsi_acc[k:k + bd_.ns, :3], bd_.inv_mass_ratio, out=bd_.ext)
                     k += bd_.ns
         if sc.visc == 2:
             ia.sps_update(f.rho, f.gradvel, C, f.tau)

@@ -23,20 +23,21 @@ import numpy as np
 from numba import prange
 
 from ..cases.model import TYPE_STRUCTURE
+from ..errors import CaseError, Where
 from ._numba import njit
 from .physics import cpu as phys
 from .physics.kernels import WENDLAND, kernel_constants
 from .physics.tlsph import lame
 
 
-def second_order_weights(ii, Xij, w, L, gradw, n, dim, dp, max_cond=1e10):
+def second_order_weights(ii, Xij, w, L, gradw, n, dim, dp, vol=None, max_cond=1e10):
     """Gradient weights exact for quadratic fields: moving least squares with a quadratic Taylor
     basis, weighted with the kernel.
 
     For particle i and its neighbours j (pairs ``ii``, ``Xij = X_j - X_i``, kernel ``w``), the
     gradient of a field f is ``sum_j V_j (f_j - f_i) g_ij`` with
     ``g_ij = W_ij [M_i^-1 q(X_ij)]_grad / dp``, ``q`` the basis (linear and quadratic monomials of
-    ``X_ij / dp``) and ``M_i = sum_j V_j W_ij q q^T`` (all particles have the volume ``dp^dim``). A first-order corrected gradient
+    ``X_ij / dp``) and ``M_i = sum_j V_j W_ij q q^T`` (``vol``: V_j of each pair, default ``dp^dim``). A first-order corrected gradient
     (``L_i grad W_ij``, exact for linear fields only) makes the strain of a bent plate ~30 % too
     small on its surface layers, and the plate too soft (docs/structures.md); these weights make
     it exact. Particles whose neighbourhood cannot carry a quadratic fit (``cond(M) > max_cond``,
@@ -53,7 +54,8 @@ def second_order_weights(ii, Xij, w, L, gradw, n, dim, dp, max_cond=1e10):
         grad_rows, comps = (0, 1, 2), (0, 1, 2)
     m = q.shape[1]
     M = np.zeros((n, m, m))
-    vol = dp ** dim
+    if vol is None:
+        vol = dp ** dim
     np.add.at(M, ii, (vol * w)[:, None, None] * q[:, :, None] * q[:, None, :])
     count = np.bincount(ii, minlength=n)
     with np.errstate(all="ignore"):
@@ -87,8 +89,19 @@ class Body:
         self.dim = c.dim
         dt = np.dtype(dtype)
         self.dtype = dt
-        sidx = np.nonzero((ps.mk == self.mk) & (ps.type == TYPE_STRUCTURE))[0]
-        cand = np.nonzero(np.isin(ps.mk, self.clamp_mk))[0]
+        self.bodyshape = getattr(flex, "bodyshape", "particles")
+        if self.bodyshape == "drawn":
+            sidx, (conv, conv_mk), weights = drawn_layout(case, flex)
+        else:
+            sidx = np.nonzero((ps.mk == self.mk) & (ps.type == TYPE_STRUCTURE))[0]
+            conv, conv_mk, weights = np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int32), np.ones(len(sidx))
+        #: particles of the body's block that belong to a clamp (drawn inside it), and that clamp's mk
+        self.to_clamp, self.to_clamp_mk = conv, conv_mk
+        if not len(sidx):
+            raise CaseError(f"the flexible structure mk {self.mk} has no particle outside its clamps "
+                            f"(mkclamp {list(flex.mkclamp)})", Where(file=case.source, line=flex.line,
+                                                                     element="flexstrucbody"))
+        cand = np.concatenate([np.nonzero(np.isin(ps.mk, self.clamp_mk))[0], conv])
         h = c.h
         support = 2.0 * h
         if len(cand):
@@ -103,8 +116,10 @@ class Body:
         X = ps.pos[self.idx].astype(np.float64)
         vol0 = c.dp ** c.dim
         self.V0 = np.full(self.nb, vol0)
+        self.V0[:self.ns] *= weights
         self.rho_s = float(flex.density)
-        self.mass = self.rho_s * vol0
+        #: mass of each structure particle
+        self.mass = self.rho_s * self.V0[:self.ns].copy()
         lam, mu = lame(flex.youngmod, flex.poissratio, flex.constitmodel)
         self.lam, self.mu = lam, mu
         self.young = float(flex.youngmod)
@@ -150,7 +165,7 @@ class Body:
         self.L = L.reshape(self.nb, 9)                    # first-order correction matrix of each particle
         self.gradient = int(getattr(flex, "gradient", 1))
         if self.gradient == 2:
-            g, self.first_order = second_order_weights(ii, -dX, w0, L, gradw, self.nb, c.dim, c.dp)
+            g, self.first_order = second_order_weights(ii, -dX, w0, L, gradw, self.nb, c.dim, c.dp, self.V0[jj])
         else:
             g = np.einsum("kab,kb->ka", L[ii], gradw)     # L_i grad W0_ij
             self.first_order = np.ones(self.nb, dtype=bool)
@@ -177,6 +192,9 @@ class Body:
         self.sed = np.zeros(self.nb, dtype=dt)           # strain energy density
         self.hgerr = np.zeros(self.ns, dtype=dt)
         self.damping = float(getattr(flex, "damping", 0.0) or 0.0)
+        #: massbound / m_i per structure particle: turns the fluid's force per unit boundary mass
+        #: into the acceleration of the structure particle
+        self.inv_mass_ratio = (c.massbound / self.mass).astype(dt)[:, None]
         for name in ("g", "gr", "L", "w0", "Xij", "xlen2", "V0"):
             setattr(self, name, np.ascontiguousarray(getattr(self, name), dtype=dt))
 
@@ -196,9 +214,9 @@ class Body:
         """Kinetic, strain and potential (gravity) energy of the structure particles [J, J/m in 2-D]."""
         n = self.ns
         v = self.vel[:n].astype(np.float64)
-        ke = 0.5 * self.mass * float(np.sum(v * v))
+        ke = 0.5 * float(np.sum(self.mass[:, None] * v * v))
         se = float(np.sum(self.sed[:n].astype(np.float64) * self.V0[:n]))
-        pe = -self.mass * float(np.sum(self.pos[:n].astype(np.float64) @ np.asarray(gravity)))
+        pe = -float(np.sum(self.mass * (self.pos[:n].astype(np.float64) @ np.asarray(gravity))))
         return ke, se, pe
 
     def fields(self):
@@ -569,3 +587,144 @@ def advance_body(INTEG, t, t_stop, max_steps, dt_pre, cfl, h, cs, dtmin, dtfixed
         if status != 0:
             break
     return t, nsteps, dt_pre, status, bad
+
+
+# -- the drawn body ---------------------------------------------------------------------------
+#: a weight below this (a face far inside its particle) falls back to the share of the cell
+MIN_WEIGHT = 0.02
+
+
+def _run_weights(m, g_lo, g_hi):
+    """Volume weights (in dp) of a run of ``m`` particles at ``x = 0 .. m-1`` along one axis.
+
+    ``g_lo`` / ``g_hi``: the gap from the end particle out to the drawn face (dp), or None where
+    the body goes on (into a clamp) or the face is not known; those ends keep weight 1. With both
+    faces known the outer two weights at each end are set so that the particles integrate
+    ``1, x, x^2, x^3`` over ``[-g_lo, m - 1 + g_hi]`` exactly (so the section's area and second
+    moment are exact: for a face on the end particle and many layers the weights tend to
+    Gregory's 5/12, 13/12). With one face known, the other end going on with weight 1 (the body
+    taken to end half a dp beyond that particle), the end pair makes the run exact for ``1, x``:
+    ``w_1 = 9/8 - g^2/2``, ``w_0 + w_1 = 3/2 + g`` (3/8, 9/8 for a face on the end particle; 1, 1
+    for a face half a dp beyond it).
+    """
+    w = np.ones(m)
+    if g_lo is None and g_hi is None:
+        return w
+    x = np.arange(m, dtype=np.float64)
+    if g_lo is not None and g_hi is not None:
+        unknown = sorted({0, 1, m - 2, m - 1} & set(range(m)))
+        a, b = -g_lo, m - 1 + g_hi
+        known = np.setdiff1d(np.arange(m), unknown)
+        p = np.arange(len(unknown))
+        rhs = (b ** (p + 1) - a ** (p + 1)) / (p + 1) - (x[known][None, :] ** p[:, None]).sum(axis=1)
+        A = x[unknown][None, :] ** p[:, None]
+        try:
+            w[unknown] = np.linalg.solve(A, rhs)
+        except np.linalg.LinAlgError:
+            w[:] = np.nan
+    else:
+        g = g_lo if g_lo is not None else g_hi
+        e0, e1 = (0, 1) if g_lo is not None else (m - 1, m - 2)
+        if m == 1:
+            w[0] = 0.5 + g
+        else:
+            d1 = 0.125 - 0.5 * g * g
+            w[e1] = 1.0 + d1
+            w[e0] = 1.0 + (g - 0.5 - d1)
+    if not np.all(np.isfinite(w) & (w >= MIN_WEIGHT)):
+        # the share of each end particle's cell that lies inside the drawn face
+        w = np.ones(m)
+        if g_lo is not None:
+            w[0] = 0.5 + g_lo
+        if g_hi is not None:
+            w[-1] = (0.5 + g_hi) if m > 1 else w[0] + g_hi - 0.5
+        w = np.maximum(w, MIN_WEIGHT)
+    return w
+
+
+def drawn_layout(case, flex):
+    """How a body is made of the drawn shapes (``<bodyshape value="drawn"/>``).
+
+    Returns ``(structure, to_clamp, weights)``: the case indices of the particles the body
+    integrates, those of its block drawn inside (or over) one of its clamps with that clamp's
+    mk (they belong to the clamp: the body is supported where the clamp was drawn, whatever the
+    drawing order), and the volume of each integrated particle in units of ``dp^dim``: per axis,
+    the weights of :func:`_run_weights` along the line of body particles through it, the faces
+    being those of the solid box that drew it (docs/structures.md, "The drawn body")."""
+    ps = case.particles
+    c = case.constants
+    first = case.mkconfig["mkboundfirst"]
+    mk = flex.mkbound + first
+    clamp_mk = np.array([m + first for m in flex.mkclamp], dtype=np.int64)
+    sidx = np.nonzero((ps.mk == mk) & (ps.type == TYPE_STRUCTURE))[0]
+    info = ps.drawn
+    under = np.full(len(sidx), -1, dtype=np.int64)
+    gaps = np.full((len(sidx), 6), np.nan)
+    if info is not None and len(info["idx"]):
+        where = np.searchsorted(info["idx"], sidx)
+        where = np.minimum(where, len(info["idx"]) - 1)
+        hit = info["idx"][where] == sidx
+        under[hit] = info["under"][where[hit]]
+        gaps[hit] = info["gaps"][where[hit]]
+    conv = np.isin(under, clamp_mk)
+    to_clamp = (sidx[conv], under[conv].astype(np.int32))
+    keep = sidx[~conv]
+    gaps = gaps[~conv]
+    weights = np.ones(len(keep))
+    if not len(keep):
+        return keep, to_clamp, weights
+    # lattice indices of the body and of every clamp particle (the body goes on into its clamps)
+    dp = c.dp
+    pmin = np.asarray(case.definition.pointmin, dtype=np.float64)
+    clamp_rows = np.concatenate([np.nonzero(np.isin(ps.mk, clamp_mk))[0], to_clamp[0]])
+
+    def lattice(idx):
+        r = (ps.pos[idx] - pmin) / dp
+        k = np.rint(r)
+        return k.astype(np.int64), np.all(np.abs(r - k) < 1e-6, axis=1)
+
+    kb, onb = lattice(keep)
+    kc, onc = lattice(clamp_rows)
+    kc = kc[onc]
+    allk = np.concatenate([kb, kc])
+    lo = allk.min(axis=0) - 1
+    span = allk.max(axis=0) - lo + 2
+
+    def code(k):
+        k = k - lo
+        return k[:, 0] + span[0] * (k[:, 1] + span[1] * k[:, 2])
+
+    clamp_codes = np.unique(code(kc)) if len(kc) else np.zeros(0, dtype=np.int64)
+
+    def is_clamp(k):
+        if not len(clamp_codes):
+            return np.zeros(len(k), dtype=bool)
+        cd = code(k)
+        i = np.minimum(np.searchsorted(clamp_codes, cd), len(clamp_codes) - 1)
+        return clamp_codes[i] == cd
+
+    on = np.nonzero(onb)[0]
+    axes = (0, 2) if c.dim == 2 else (0, 1, 2)
+    for a in axes:
+        o1, o2 = [x for x in range(3) if x != a]
+        k = kb[on]
+        order = np.lexsort((k[:, a], k[:, o2], k[:, o1]))
+        ks = k[order]
+        # runs: same line (o1, o2) and consecutive along a
+        brk = np.ones(len(ks), dtype=bool)
+        brk[1:] = (ks[1:, o1] != ks[:-1, o1]) | (ks[1:, o2] != ks[:-1, o2]) | (ks[1:, a] != ks[:-1, a] + 1)
+        starts = np.nonzero(brk)[0]
+        ends = np.append(starts[1:], len(ks))
+        step = np.zeros(3, dtype=np.int64)
+        step[a] = 1
+        beyond_lo = is_clamp(ks[starts] - step)
+        beyond_hi = is_clamp(ks[ends - 1] + step)
+        for r_, (s, e) in enumerate(zip(starts, ends)):
+            rows = on[order[s:e]]
+            gl = None if beyond_lo[r_] else gaps[rows[0], 2 * a]
+            gh = None if beyond_hi[r_] else gaps[rows[-1], 2 * a + 1]
+            gl = None if gl is None or not np.isfinite(gl) else float(gl)
+            gh = None if gh is None or not np.isfinite(gh) else float(gh)
+            if gl is not None or gh is not None:
+                weights[rows] *= _run_weights(e - s, gl, gh)
+    return keep, to_clamp, weights

@@ -35,11 +35,12 @@ def prepare_case(study, out_dir, write=True):
     """The case file the runs use: the study's case, or an edited copy in ``OUT/case/`` when the
     study sets constants or adds probes (:func:`sphflex.cases.edit.edited_case`, written atomically; with
     ``write=False`` only checked and named)."""
-    if not study.constants and not study.probes:
+    if not study.constants and not study.probes and not study.flexstruc:
         return study.case
     from ..cases.edit import edited_case
 
-    text = edited_case(study.case, study.constants, study.probes, origin=f"{study.path}: [case]")
+    text = edited_case(study.case, study.constants, study.probes, origin=f"{study.path}: [case]",
+                       flexstruc=study.flexstruc)
     folder = os.path.join(out_dir, "case")
     path = os.path.join(folder, os.path.basename(study.case))
     if write:

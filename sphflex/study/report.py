@@ -183,7 +183,7 @@ def write_report(study, out_dir, points, meta, echo=None):
                ";".join(header) + "\n" + "".join(";".join(_cell(r.get(c)) for c in cols) + "\n" for r in rows))
     md = [f"# Study {study.name}", "",
           f"Case `{study.case_given or os.path.basename(study.case)}` (as the study file names it)"
-          + (" with the study's edits" if study.constants or study.probes else "") + f", tmax {study.tmax:g} s, "
+          + (" with the study's edits" if study.constants or study.probes or study.flexstruc else "") + f", tmax {study.tmax:g} s, "
           f"{study.threads} thread(s) per run. Wall time: the runs' time-stepping loops, set-up and compilation apart. "
           "Error: 100 (value / reference - 1); order: ln(|e_coarse| / |e_fine|) / ln(dp_coarse / dp_fine) "
           "against the next coarser run.", ""]

@@ -9,6 +9,7 @@
     [case]                               # optional: edits of the case, made on a copy
     constants = { speedsound = 10 }      # <constantsdef> values (auto="false" where it has auto)
     probes = [ { name = "A", dt = 0.005, points = [[0.6, 0.0, 0.2]] } ]
+    flexstruc = { gradient = 1 }         # <flexstrucbody> settings (gradient, bodyshape) of every body
 
     [run]
     tmax = 5.0                           # simulated time [s]
@@ -98,6 +99,7 @@ class Study:
     metrics: list
     constants: dict = field(default_factory=dict)
     probes: list = field(default_factory=list)
+    flexstruc: dict = field(default_factory=dict)
     dask: dict = field(default_factory=dict)
     slurm: dict = field(default_factory=dict)
     case_given: str = ""        # the case as the study file names it
@@ -186,7 +188,13 @@ def load_study(path) -> Study:
         raise r.error("study", f"case = {case!r}: no such file ({os.path.normpath(case_path)})")
 
     cs = r.table(data, "case")
-    r.keys(cs, "case", {"constants", "probes"})
+    r.keys(cs, "case", {"constants", "probes", "flexstruc"})
+    flexstruc = cs.get("flexstruc", {})
+    if not isinstance(flexstruc, dict) or set(flexstruc) - {"gradient", "bodyshape"}:
+        raise r.error("case", f"flexstruc = {flexstruc!r}: a table of gradient = 1 | 2, bodyshape = "
+                              "\"drawn\" | \"particles\"", ["gradient", "bodyshape"])
+    if flexstruc.get("gradient", 2) not in (1, 2) or flexstruc.get("bodyshape", "drawn") not in ("drawn", "particles"):
+        raise r.error("case.flexstruc", f"{flexstruc!r}: gradient is 1 or 2, bodyshape \"drawn\" or \"particles\"")
     constants = cs.get("constants", {})
     if not isinstance(constants, dict):
         raise r.error("case", "constants must be a table of <constantsdef> element = value")
@@ -305,7 +313,7 @@ def load_study(path) -> Study:
     r.keys(slurm, "slurm", {"time", "partition", "account", "mem", "qos", "extra", "max_parallel"})
     return Study(path=path, name=name, case=case_path, tmax=tmax, tout=tout, threads=threads, vtk=vtk,
                  fixed_vars={k: v for k, v in fixed.items()}, grid=grid, mode=mode, metrics=metrics,
-                 constants=constants, probes=probes, dask=dask, slurm=slurm, case_given=case)
+                 constants=constants, probes=probes, flexstruc=flexstruc, dask=dask, slurm=slurm, case_given=case)
 
 
 def _check_value(r, table, key, v):

@@ -1,4 +1,5 @@
 """Total-Lagrangian SPH: consistency of the reference configuration and of the stresses."""
+import dataclasses
 import math
 
 import numpy as np
@@ -13,8 +14,9 @@ from ...conftest import CASES
 
 @pytest.fixture(scope="module")
 def csm3():
+    """DualSPHysics' CSM3 beam as DualSPHysics builds it (gradient 1, every particle a dp x dp cell)."""
     case = load_case(f"{CASES}/csm3.xml")
-    return case, Body(case, case.flexstrucs[0])
+    return case, Body(case, dataclasses.replace(case.flexstrucs[0], gradient=1, bodyshape="particles"))
 
 
 def test_body_members(csm3):
@@ -67,8 +69,8 @@ def test_momentum_conserved_by_internal_forces(csm3):
     rng = np.random.default_rng(1)
     b.pos[: b.ns] = b.X0[: b.ns] + rng.normal(0, 2e-4, (b.ns, 3)) * [1, 0, 1]
     b.compute((0, 0, 0))
-    total = (b.acc[: b.ns] * b.mass).sum(axis=0)
-    scale = np.abs(b.acc[: b.ns] * b.mass).sum()
+    total = (b.acc[: b.ns] * b.mass[:, None]).sum(axis=0)
+    scale = np.abs(b.acc[: b.ns] * b.mass[:, None]).sum()
     # what is left is the force on the clamp particles, equal and opposite: compute it from the same terms
     assert np.abs(total[1]) < 1e-12
     assert np.linalg.norm(total) < scale          # not a conservation law here: clamps absorb the rest
@@ -87,14 +89,22 @@ def _plate(tmp_path, gradient, across=5, nu=0.0):
     return case, Body(case, case.flexstrucs[0])
 
 
-@pytest.mark.parametrize("gradient", [1, 2])
+@pytest.mark.parametrize("gradient", [1, 2, "drawn"])
 def test_internal_forces_are_the_strain_energy_gradient(tmp_path, gradient):
-    """f_i = -dE/dx_i for E = sum_i V_i psi(F_i), with either set of gradient weights."""
-    case, b = _plate(tmp_path, gradient, nu=0.3)
+    """f_i = -dE/dx_i for E = sum_i V_i psi(F_i), with either set of gradient weights, and with the
+    unequal volumes of a drawn body (the GenCase-drawn plate, second order)."""
+    if gradient == "drawn":
+        from tests.fsi_cases import hydro_vars
+
+        case = load_case(f"{CASES}/hydrostatic_plate_gencase.xml", variables=hydro_vars(across=5, nu=0.3))
+        b = Body(case, case.flexstrucs[0])
+        assert b.V0[:b.ns].min() < 0.5 * case.constants.dp ** 2
+    else:
+        case, b = _plate(tmp_path, gradient, nu=0.3)
     rng = np.random.default_rng(5)
     b.pos[:b.ns] += rng.normal(0, 2e-4, (b.ns, 3)) * np.array([1, 0, 1])
     b.compute((0, 0, 0))
-    force = b.acc.copy() * b.mass
+    force = b.acc.copy() * b.mass[:, None]
 
     def energy():
         b.compute((0, 0, 0))
