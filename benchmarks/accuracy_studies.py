@@ -26,9 +26,35 @@ DSPH_NOTE = ("DualSPHysics v5.4's CPU solver: 4 across (699 particles, CFL 0.1) 
              "there.")
 #: name -> (docs section, title, figure, text after the table)
 STUDIES = {
-    "csm3": ("csm3", "Turek & Hron CSM3: accuracy against cost (DualSPHysics' case file)", "csm3_accuracy.png",
+    "csm3": ("csm3", "Turek & Hron CSM3: accuracy against cost (DualSPHysics' case file, default settings)",
+             "csm3_accuracy.png",
              "Tip of the beam (point A): mean, amplitude (REFERENCE_DATA.md 1.1) and frequency over the 5 s "
-             "record against the Turek-Hron series over the same record. " + DSPH_NOTE),
+             "record against the Turek-Hron series over the same record. DualSPHysics' file unmodified, with "
+             "sphflex's default structure settings (second-order gradient, the drawn body). " + DSPH_NOTE),
+    "csm3_dualsphysics": ("csm3_dualsphysics", "CSM3, DualSPHysics' case file with DualSPHysics' structure model",
+                          None, "As above with `<gradient value=\"1\"/>` (first-order gradient, every particle "
+                          "a dp x dp cell): DualSPHysics' own results."),
+    "csm3_particles": ("csm3_particles", "CSM3, DualSPHysics' case file, second-order gradient on particle cells",
+                       None, "As above with `<gradient value=\"2\"/>` and `<bodyshape value=\"particles\"/>`: "
+                       "the second-order gradient without the drawn body."),
+    "csm3_native_first_order": ("csm3_native_first_order", "CSM3 drawn the sphflex way, first-order gradient", None,
+                                "cases/csm3_native.xml with `<gradient value=\"1\"/>`."),
+    "hydrostatic_plate_gencase": ("hydrostatic_gencase", "Hydrostatic plate drawn the DualSPHysics way, default settings",
+                                  "hydrostatic_gencase_accuracy.png",
+                                  "cases/hydrostatic_plate_gencase.xml: the CI-scaled plate of the next section drawn "
+                                  "with box faces carrying particles (T/dp + 1 layers), walls touching the plate's "
+                                  "ends, water drawn first, default structure settings (second-order gradient, the "
+                                  "drawn body); `across` = T/dp. Metrics as in the next section."),
+    "hydrostatic_plate_gencase_dualsphysics": ("hydrostatic_gencase_dualsphysics",
+                                               "Hydrostatic plate drawn the DualSPHysics way, DualSPHysics' model",
+                                               None, "As above with `<gradient value=\"1\"/>`."),
+    "hydrostatic_plate_gencase_particles": ("hydrostatic_gencase_particles",
+                                            "Hydrostatic plate drawn the DualSPHysics way, second order on particle "
+                                            "cells", None, "As above with `<gradient value=\"2\"/>` and "
+                                            "`<bodyshape value=\"particles\"/>`."),
+    "hydrostatic_plate_first_order": ("hydrostatic_first_order", "Hydrostatic plate drawn the sphflex way, first-order "
+                                      "gradient", None, "cases/hydrostatic_plate.xml (T/dp layers) with the variable "
+                                      "gradient = 1."),
     "csm3_native": ("csm3_native", "Turek & Hron CSM3 drawn the sphflex way (cases/csm3_native.xml)",
                     "csm3_native_accuracy.png",
                     "As above, for the beam drawn with one particle per dp x dp of its section. " + DSPH_NOTE),
