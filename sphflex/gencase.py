@@ -140,6 +140,12 @@ def report_text(case) -> str:
                 extra = (f" clamped to mk {it['clamp_mk']}, E={it['youngmod']:g} Pa, nu={it['poissratio']:g}, "
                          f"rho={it['density']:g}, model {it['constitmodel']}, hgfactor {it['hgfactor']:g}")
             lines.append(f"  {kind:<9} mk {it['mk']:>4}: {it['count']} particles{extra}")
+            if kind == "structure":
+                from .solver.structure import describe_layout
+
+                first = case.mkconfig["mkboundfirst"]
+                fx = next(f for f in case.flexstrucs if f.mkbound + first == it["mk"])
+                lines.append(f"                  {describe_layout(case, fx)}")
     if case.motion:
         lines += ["", "Motion:"]
         for m in case.motion:

@@ -59,7 +59,7 @@ class Drawer:
         self.lat = lattice
         self.mkc = mkconfig
         self.overrides = overrides
-        self.canvas = Canvas(lattice)
+        self.canvas = Canvas(lattice, track_from=mkconfig["mkboundfirst"] if mkconfig else None)
         self.st = _State()
         self.lists = {}
         self.depth = 0

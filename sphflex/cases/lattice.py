@@ -165,8 +165,11 @@ class Canvas:
     Labels are final mk numbers (fluid ``mkfluid + 1``, boundary ``mkbound + mkboundfirst``).
     """
 
-    def __init__(self, lattice: Lattice):
+    def __init__(self, lattice: Lattice, track_from=None):
         self.lat = lattice
+        #: boundary labels (``>= track_from``) keep what they replaced and their face gaps: only
+        #: a boundary can be a structure (None: every label)
+        self.track_from = track_from
         self.cells = np.empty(0, dtype=np.int64)   # sorted linear indices
         self.labels = np.empty(0, dtype=np.int32)
         self.free_pos = np.empty((0, 3), dtype=np.float64)
@@ -204,18 +207,21 @@ class Canvas:
         self.cells, self.labels = allc[order], alll[order]
 
     def _track(self, cells, over_c, over_l, label, box):
-        """Keep the replaced labels and the face gaps of the newly painted ``cells``."""
+        """Keep the replaced labels and the face gaps of the newly painted ``cells`` (boundary
+        labels only: what fluid or void paints over is never a structure, and a later boundary
+        paint of a point replaces its entries)."""
+        if label is None or (self.track_from is not None and label < self.track_from):
+            return
         drop = np.isin(self.prev_cells, cells)
         pc, pl = self.prev_cells[~drop], self.prev_labels[~drop]
-        if label is not None:
-            ch = over_l != label
-            pc = np.concatenate([pc, over_c[ch]])
-            pl = np.concatenate([pl, over_l[ch]])
+        ch = over_l != label
+        pc = np.concatenate([pc, over_c[ch]])
+        pl = np.concatenate([pl, over_l[ch]])
         o = np.argsort(pc, kind="stable")
         self.prev_cells, self.prev_labels = pc[o], pl[o]
         drop = np.isin(self.gap_cells, cells)
         gc, gv = self.gap_cells[~drop], self.gap_vals[~drop]
-        if label is not None and box is not None:
+        if box is not None:
             lat = self.lat
             k = self.lat.unlinear(cells).astype(np.float64)
             a = (np.asarray(box[0], float) - lat.pmin) / lat.dp

@@ -165,7 +165,9 @@ def compact_copy(src, dst, level=4):
                 if isinstance(obj, h5py.Group):
                     g.require_group(name).attrs.update(dict(obj.attrs))
                     return
-                if obj.shape == () or obj.dtype.kind in "OSU" or obj.size == 0:
+                # small arrays stay contiguous: a chunked, compressed dataset costs a few kB of
+                # index, more than it saves below about a thousand values
+                if obj.shape == () or obj.dtype.kind in "OSU" or obj.size < 1024:
                     d = g.create_dataset(name, data=obj[()])
                 else:
                     d = g.create_dataset(name, data=obj[...], compression="gzip", compression_opts=level,

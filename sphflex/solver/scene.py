@@ -17,6 +17,9 @@ KERNEL_CODES = {"cubic": 1, "wendland": 2}
 
 
 @dataclass(frozen=True)
+from .structure import describe_layout
+
+
 class Operator:
     name: str
     detail: str = ""
@@ -72,7 +75,8 @@ class Scene:
                 ops.append(Operator("structure", f"mk {e['mk']}: Total-Lagrangian SPH, {e['model'].replace('_', ' ')}, "
                                                  f"E = {fx.youngmod:g} Pa, nu = {fx.poissratio:g}, clamped to mk "
                                                  f"{e['clamp_mk']}" + (f", hourglass control {fx.hgfactor:g}"
-                                                                        if fx.hgfactor > 0 else "")))
+                                                                        if fx.hgfactor > 0 else "")
+                                                 + "; " + describe_layout(case, fx)))
         if "motion" in eff:
             ops.append(Operator("motion", f"prescribed motion of mkbound {eff['motion']['mkbound']}; "
                                           "boundary rows re-sorted every interaction"))

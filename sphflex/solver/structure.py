@@ -728,3 +728,21 @@ def drawn_layout(case, flex):
             if gl is not None or gh is not None:
                 weights[rows] *= _run_weights(e - s, gl, gh)
     return keep, to_clamp, weights
+
+
+def describe_layout(case, flex) -> str:
+    """One line on how a body is made of its drawing (``sphflex check`` and the run's plan)."""
+    grad = {1: "first-order gradient (as DualSPHysics)", 2: "second-order gradient"}[flex.gradient]
+    if flex.bodyshape != "drawn":
+        return f"{grad}; every particle a dp^{case.dim} cell"
+    keep, (conv, conv_mk), w = drawn_layout(case, flex)
+    out = f"{grad}; drawn body: {len(keep)} particles"
+    if len(conv):
+        mks = ", ".join(str(m) for m in np.unique(conv_mk))
+        out += f", {len(conv)} more drawn inside clamp mk {mks} belong to it (supported where the clamp was drawn)"
+    changed = np.abs(w - 1.0) > 1e-9
+    if changed.any():
+        out += (f"; {int(changed.sum())} particles next to drawn faces carry {w.min():.3g}-{w.max():.3g} "
+                f"of a dp^{case.dim} cell (total {w.sum() * case.constants.dp ** case.dim:.6g} "
+                f"m^{case.dim})")
+    return out

@@ -32,6 +32,8 @@ RUNS = {
     "dambreak_fsi2d": {"dp": 0.005, "tmax": 0.01, "substeps": 0},
     "hydrostatic_plate": {"variables": {"L": "0.2", "T": "0.01", "H": "0.05", "E": "3e7", "rhos": "1000",
                                         "across": "4", "freeboard": "0.02", "tmax": "0.01"}, "tmax": 0.01},
+    "hydrostatic_plate_gencase": {"variables": {"L": "0.2", "T": "0.01", "H": "0.05", "E": "3e7", "rhos": "1000",
+                                                "across": "4", "freeboard": "0.02", "tmax": "0.01"}, "tmax": 0.01},
     "rollingtank_deep": {"dp": 0.004, "tmax": 0.01, "substeps": 0},
     "rollingtank_hanging": {"dp": 0.004, "tmax": 0.01, "substeps": 0},
 }

@@ -397,3 +397,26 @@ def test_run_states_decide_what_resume_does(tmp_path):
     assert _state(str(d), 1.0) == "interrupted"                # finished to a shorter tmax: continued
     (d / "run.json").write_text(json.dumps({"status": "finished", "tmax": 1.0}))
     assert _state(str(d), 1.0) == "finished"
+
+
+def test_flexstruc_edit_sets_every_body(tmp_path):
+    """[case] flexstruc = { gradient = 1 } writes <gradient value="1"/> into each <flexstrucbody>
+    of the copy (replacing a given one), and the copy loads with it; bad values are refused."""
+    from sphflex import load_case
+    from sphflex.cases.edit import edited_case
+    from sphflex.study.driver import prepare_case
+
+    study = load_study(os.path.join(STUDIES, "csm3_dualsphysics_quick.toml"))
+    assert study.flexstruc == {"gradient": 1}
+    path = prepare_case(study, str(tmp_path))
+    fx = load_case(path).flexstrucs[0]
+    assert (fx.gradient, fx.bodyshape) == (1, "particles")
+    text = edited_case(os.path.join(CASES, "csm3_native.xml"), flexstruc={"gradient": 1})
+    from lxml import etree
+
+    body = etree.fromstring(text.encode()).find("execution/special/flexstrucs/flexstrucbody")
+    assert [el.get("value") for el in body.findall("gradient")] == ["1"]
+    bad = _write(tmp_path / "bad.toml", open(os.path.join(STUDIES, "csm3_quick.toml")).read().replace(
+        "[case]\n", '[case]\nflexstruc = { gradient = 3 }\n'))
+    with pytest.raises(CaseError, match="flexstruc"):
+        load_study(bad)
