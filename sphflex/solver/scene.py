@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from ..cases.runnable import check_runnable
+from .structure import describe_layout
 
 VISC_CODES = {"artificial": 1, "laminar+sps": 2, "laminar": 3}
 DDT_CODES = {"molteni": 1, "fourtakas": 2, "fourtakas_full": 3}
@@ -17,9 +18,6 @@ KERNEL_CODES = {"cubic": 1, "wendland": 2}
 
 
 @dataclass(frozen=True)
-from .structure import describe_layout
-
-
 class Operator:
     name: str
     detail: str = ""
