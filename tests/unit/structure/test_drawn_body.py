@@ -172,3 +172,16 @@ def test_a_body_all_inside_its_clamp_is_refused(tmp_path):
     case = load_case(str(path), variables=hydro_vars(across=5))
     with pytest.raises(CaseError, match="no particle outside its clamps"):
         Body(case, case.flexstrucs[0])
+
+
+def test_gencase_h5_carries_the_drawn_body(tmp_path):
+    """A run from a gencase .h5 builds the same body as one from the XML."""
+    from sphflex.gencase import generate
+    from sphflex.runner import open_case
+
+    case, files = generate(GENCASE_PLATE, str(tmp_path / "out"), variables=hydro_vars(across=5), vtk=False)
+    again = open_case(files[0])
+    a, b = Body(case, case.flexstrucs[0]), Body(again, again.flexstrucs[0])
+    assert a.ns == b.ns and len(a.to_clamp) == len(b.to_clamp) > 0
+    np.testing.assert_array_equal(a.idx, b.idx)
+    np.testing.assert_allclose(a.V0, b.V0)
