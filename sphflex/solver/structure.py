@@ -723,8 +723,11 @@ def drawn_layout(case, flex):
             rows = on[order[s:e]]
             gl = None if beyond_lo[r_] else gaps[rows[0], 2 * a]
             gh = None if beyond_hi[r_] else gaps[rows[-1], 2 * a + 1]
-            gl = None if gl is None or not np.isfinite(gl) else float(gl)
-            gh = None if gh is None or not np.isfinite(gh) else float(gh)
+            # a face inside the end particle's position (GenCase takes every point whose cell the
+            # box touches, a face half way between two points the upper one) is moved out to the
+            # particle: the body reaches at least the centres of the particles drawn
+            gl = None if gl is None or not np.isfinite(gl) else max(float(gl), 0.0)
+            gh = None if gh is None or not np.isfinite(gh) else max(float(gh), 0.0)
             if gl is not None or gh is not None:
                 weights[rows] *= _run_weights(e - s, gl, gh)
     return keep, to_clamp, weights

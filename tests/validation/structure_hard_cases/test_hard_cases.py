@@ -22,11 +22,11 @@ def run_case(path, tmp_path, **kw):
     return info, rows, np.genfromtxt(probe, delimiter=";", names=True)
 
 
-def assert_stable(info, rows):
+def assert_stable(info, rows, min_distance=0.5):
     assert info["status"] == "finished"
     assert np.isfinite(rows["total"]).all()
     assert rows["min_detF"].min() > 0
-    assert rows["min_distance_dp"].min() > 0.5
+    assert rows["min_distance_dp"].min() > min_distance
 
 
 @pytest.mark.validation
@@ -34,7 +34,11 @@ def test_large_rotation_under_strong_gravity(tmp_path):
     """CSM1 geometry under 10 g: the tip turns by more than 60 degrees and settles."""
     path = cantilever(tmp_path / "big_Def.xml", g=-20.0, damping=6.0, tmax=1.5, tout=0.25)
     info, rows, tip = run_case(path, tmp_path)
-    assert_stable(info, rows)
+    # the beam's root carries ~34 % bending strain (M = rho g A L^2 / 2 = 32 N m/m, 6 M / (E t^2));
+    # the closest pair is the bottom fibre at the clamp's corner (a stress singularity), in
+    # compression: 0.45 dp with the default drawn body (0.61 with DualSPHysics' model, where the
+    # beam's first column is free and the corner sits a dp further in; 0.49 with hgfactor 0.1)
+    assert_stable(info, rows, min_distance=0.4)
     rot = math.degrees(math.atan2(-(tip["z_0_m"][-1] - tip["z_1_m"][-1]), tip["x_0_m"][-1] - tip["x_1_m"][-1]))
     assert rot > 60.0
     assert rows["max_hgerror"].max() < 0.3
