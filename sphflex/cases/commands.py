@@ -426,12 +426,12 @@ class Drawer:
         mode = self.st.mode
         for v in layers:
             rad = radius + v * self.lat.dp
-            if mode == "full":
-                out.append(shapes.sphere(self.lat, c, rad))
-            elif mode == "face" or len(layers) > 1:
-                out.append(shapes.sphere(self.lat, c, rad, shell=rad - 0.5 * self.lat.dp))
+            if mode == "full" and len(layers) == 1:
+                out.append(shapes.sphere_lattice(self.lat, c, rad, "full"))
+            elif mode in ("full", "face"):
+                out.append(shapes.sphere_lattice(self.lat, c, rad, "face"))
             elif mode == "solid":
-                out.append(shapes.sphere(self.lat, c, rad - self.lat.dp))
+                out.append(shapes.sphere_lattice(self.lat, c, rad, "solid"))
             else:
                 raise r.error(el, f"draw mode {mode!r} is not supported for spheres")
         self._emit(el, shapes._union(out))

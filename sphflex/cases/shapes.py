@@ -162,6 +162,47 @@ def sphere(lat: Lattice, center, radius: float, shell=None):
     return _chunked(lat, c - rmax, c + rmax, keep)
 
 
+#: GenCase's spheres (and their circles in 2-D) are drawn around the lattice point nearest the
+#: centre (ties up), with the radius rounded to whole dp, R (halves up); measured on the probe
+#: cases (docs/gencase-probes.md, "Spheres and circles"), in dp from that point:
+#: full mode, the points at d < R + SPHERE_REACH (every value in [0.583, 0.606) fits);
+#: face mode and each layer of a layered sphere, the shell R - SPHERE_INNER < d < R + SPHERE_REACH
+#: (inner values in (0.597, 0.641) fit); solid mode, d <= r + SPHERE_SOLID with the exact radius r
+#: in dp (values in (-0.014, 0.045) fit)
+SPHERE_REACH = 0.6
+SPHERE_INNER = 0.62
+SPHERE_SOLID = 0.015
+
+
+def sphere_lattice(lat: Lattice, center, radius: float, mode="full"):
+    """GenCase's sphere of ``radius`` about ``center`` in draw mode ``mode`` (``full``, ``face``
+    (also each layer of a layered sphere) or ``solid``): see :data:`SPHERE_REACH`."""
+    k0 = cell_of(lat.coord(center))
+    R = math.floor(radius / lat.dp + 0.5 + EPS)
+    if mode == "solid":
+        inner, outer = None, radius / lat.dp + SPHERE_SOLID
+    elif mode == "face":
+        inner, outer = R - SPHERE_INNER, R + SPHERE_REACH
+    else:
+        inner, outer = None, R + SPHERE_REACH
+    check_count((2.0 * math.ceil(outer) + 1) ** lat.dim, "the sphere")
+    n = int(math.ceil(outer))
+    ax = [np.arange(-n, n + 1) for _ in range(3)]
+    if lat.dim == 2:
+        ax[1] = np.zeros(1, dtype=np.int64)
+        k0 = k0.copy()
+        k0[1] = 0
+    i, j, k = np.meshgrid(*ax, indexing="ij")
+    off = np.stack([i.ravel(), j.ravel(), k.ravel()], axis=1)
+    d2 = np.sum(off * off, axis=1)
+    keep = d2 < outer * outer if mode != "solid" else d2 <= outer * outer
+    if inner is not None and inner > 0:
+        keep &= d2 > inner * inner
+    ijk = k0[None, :] + off[keep]
+    ijk = ijk[lat.inside(ijk)]
+    return np.unique(lat.linear(ijk))
+
+
 def _axis_frame(p1, p2):
     p1 = np.asarray(p1, float)
     p2 = np.asarray(p2, float)

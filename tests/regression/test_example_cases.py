@@ -10,7 +10,7 @@ from sphflex.cli import main
 
 from ..conftest import CASES
 
-EXPECTED = {"dambreak2d": 21001, "csm3": 699, "csm3_native": 612, "csm1_static": 699, "dambreak_fsi2d": 29001, "rollingtank_deep": 83248,
+EXPECTED = {"dambreak2d": 21001, "csm3": 699, "csm3_native": 625, "csm1_static": 699, "dambreak_fsi2d": 29001, "rollingtank_deep": 83248,
             "hydrostatic_plate": 85022, "hydrostatic_plate_gencase": 86079,
             "rollingtank_hanging": 50022, "turekhron_fsi2": 173400}
 

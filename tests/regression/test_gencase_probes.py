@@ -25,62 +25,8 @@ CASES = REFERENCE["cases"]
 #: particles missing / extra / with another mk or type than GenCase's). docs/gencase-probes.md
 #: describes each family.
 KNOWN_MISMATCHES = {
-    "circle_layers-neg_2d_dp0.008":
-        "sphere: centre snapped to the lattice, r rounded to whole dp; shells differ too: missing 8, extra 182, wrong 0",
     "circle_layers-neg_2d_dp0.01":
         "sphere: centre snapped to the lattice, r rounded to whole dp; shells differ too: missing 0, extra 115, wrong 0",
-    "circle_layers-neg_2d_dp0.0137":
-        "sphere: centre snapped to the lattice, r rounded to whole dp; shells differ too: missing 0, extra 48, wrong 0",
-    "circle_layers-pos_2d_dp0.008":
-        "sphere: centre snapped to the lattice, r rounded to whole dp; shells differ too: missing 6, extra 231, wrong 0",
-    "circle_layers-pos_2d_dp0.01":
-        "sphere: centre snapped to the lattice, r rounded to whole dp; shells differ too: missing 3, extra 145, wrong 0",
-    "circle_layers-pos_2d_dp0.0137":
-        "sphere: centre snapped to the lattice, r rounded to whole dp; shells differ too: missing 0, extra 74, wrong 0",
-    "circle_mode-face_2d_dp0.008":
-        "sphere: centre snapped to the lattice, r rounded to whole dp; shells differ too: missing 21, extra 5, wrong 0",
-    "circle_mode-face_2d_dp0.01":
-        "sphere: centre snapped to the lattice, r rounded to whole dp; shells differ too: missing 17, extra 18, wrong 0",
-    "circle_mode-face_2d_dp0.0137":
-        "sphere: centre snapped to the lattice, r rounded to whole dp; shells differ too: missing 12, extra 11, wrong 0",
-    "circle_mode-solid_2d_dp0.008":
-        "sphere: centre snapped to the lattice, r rounded to whole dp; shells differ too: missing 27, extra 0, wrong 0",
-    "circle_mode-solid_2d_dp0.01":
-        "sphere: centre snapped to the lattice, r rounded to whole dp; shells differ too: missing 31, extra 0, wrong 0",
-    "circle_mode-solid_2d_dp0.0137":
-        "sphere: centre snapped to the lattice, r rounded to whole dp; shells differ too: missing 16, extra 0, wrong 0",
-    "circle_r0.05-off03_2d_dp0.008":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 2, extra 9, wrong 0",
-    "circle_r0.05-off03_2d_dp0.01":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 4, extra 3, wrong 0",
-    "circle_r0.05-off03_2d_dp0.0137":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 15, extra 0, wrong 0",
-    "circle_r0.05-off05_2d_dp0.008":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 4, extra 15, wrong 0",
-    "circle_r0.05-off05_2d_dp0.01":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 12, extra 3, wrong 0",
-    "circle_r0.05-off05_2d_dp0.0137":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 17, extra 0, wrong 0",
-    "circle_r0.05-on_2d_dp0.008":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 0, extra 8, wrong 0",
-    "circle_r0.05-on_2d_dp0.0137":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 12, extra 0, wrong 0",
-    "circle_r0.0731-off03_2d_dp0.008":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 8, extra 5, wrong 0",
-    "circle_r0.0731-off03_2d_dp0.01":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 0, extra 18, wrong 0",
-    "circle_r0.0731-off03_2d_dp0.0137":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 0, extra 11, wrong 0",
-    "circle_r0.0731-off05_2d_dp0.008":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 10, extra 17, wrong 0",
-    "circle_r0.0731-off05_2d_dp0.01":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 4, extra 19, wrong 0",
-    "circle_r0.0731-off05_2d_dp0.0137":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 2, extra 17, wrong 0",
-    "circle_r0.0731-on_2d_dp0.01":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 0, extra 8, wrong 0",
-    "circle_r0.0731-on_2d_dp0.0137":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 0, extra 12, wrong 0",
     "cyl_axisx-r0.03_2d_dp0.008":
         "cylinder: r rounded to whole dp, covers one ring smaller than the tube: missing 7, extra 2, wrong 0",
     "cyl_disc-layers-pos_2d_dp0.008":
@@ -350,12 +296,6 @@ KNOWN_MISMATCHES = {
         ": missing 63, extra 42, wrong 0",
     "layers_top-half_3d_dp0.01":
         "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 0, extra 99, wrong 0",
-    "matrix_move-circle_2d_dp0.008":
-        "the sphere / cylinder rounding rule: missing 3, extra 3, wrong 0",
-    "matrix_move-circle_2d_dp0.01":
-        "the sphere / cylinder rounding rule: missing 5, extra 0, wrong 0",
-    "matrix_move-circle_2d_dp0.0137":
-        "the sphere / cylinder rounding rule: missing 0, extra 1, wrong 0",
     "matrix_move-cyl_3d_dp0.008":
         "the sphere / cylinder rounding rule: missing 99, extra 26, wrong 0",
     "matrix_move-cyl_3d_dp0.01":
@@ -392,12 +332,6 @@ KNOWN_MISMATCHES = {
         "rotate turns the other way in GenCase (-ang); edge cells differ: missing 92, extra 100, wrong 0",
     "matrix_rotatez30-box_3d_dp0.0137":
         "rotate turns the other way in GenCase (-ang); edge cells differ: missing 45, extra 33, wrong 0",
-    "matrix_scale-circle_2d_dp0.008":
-        "the sphere / cylinder rounding rule: missing 11, extra 0, wrong 0",
-    "matrix_scale-circle_2d_dp0.01":
-        "the sphere / cylinder rounding rule: missing 7, extra 2, wrong 0",
-    "matrix_scale-circle_2d_dp0.0137":
-        "the sphere / cylinder rounding rule: missing 0, extra 1, wrong 0",
     "newvar_builtin-H_2d_dp0.008":
         "GenCase's own variable H (smoothing length) replaces the user's H: missing 11, extra 45, wrong 0",
     "newvar_builtin-H_2d_dp0.01":
@@ -420,12 +354,6 @@ KNOWN_MISMATCHES = {
         "slanted polygon edges: the cells along them differ: missing 1, extra 3, wrong 0",
     "polygon_triangle_2d_dp0.0137":
         "slanted polygon edges: the cells along them differ: missing 3, extra 1, wrong 0",
-    "redraw_circle-over-box_2d_dp0.008":
-        "sphere: centre snapped to the lattice, r rounded to whole dp; hswl: GenCase takes the tallest fluid column"
-        ": missing 0, extra 0, wrong 8, constants",
-    "redraw_circle-over-box_2d_dp0.0137":
-        "sphere: centre snapped to the lattice, r rounded to whole dp; hswl: GenCase takes the tallest fluid column"
-        ": missing 5, extra 0, wrong 12, constants",
     "refused_drawbeach_2d_dp0.008":
         "sphflex refuses <drawbeach>; GenCase draws it",
     "refused_drawbeach_2d_dp0.01":
@@ -492,58 +420,6 @@ KNOWN_MISMATCHES = {
         "sphflex refuses <redrawbox>; GenCase draws it",
     "refused_redrawbox_2d_dp0.0137":
         "sphflex refuses <redrawbox>; GenCase draws it",
-    "sphere_layers-neg_3d_dp0.008":
-        "sphere: centre snapped to the lattice, r rounded to whole dp; shells differ too: missing 31, extra 231, wrong 0",
-    "sphere_layers-neg_3d_dp0.01":
-        "sphere: centre snapped to the lattice, r rounded to whole dp; shells differ too: missing 42, extra 84, wrong 0",
-    "sphere_layers-neg_3d_dp0.0137":
-        "sphere: centre snapped to the lattice, r rounded to whole dp; shells differ too: missing 19, extra 25, wrong 0",
-    "sphere_layers-pos_3d_dp0.008":
-        "sphere: centre snapped to the lattice, r rounded to whole dp; shells differ too: missing 48, extra 450, wrong 0",
-    "sphere_layers-pos_3d_dp0.01":
-        "sphere: centre snapped to the lattice, r rounded to whole dp; shells differ too: missing 37, extra 219, wrong 0",
-    "sphere_layers-pos_3d_dp0.0137":
-        "sphere: centre snapped to the lattice, r rounded to whole dp; shells differ too: missing 63, extra 66, wrong 0",
-    "sphere_mode-face_3d_dp0.008":
-        "sphere: centre snapped to the lattice, r rounded to whole dp; shells differ too: missing 113, extra 66, wrong 0",
-    "sphere_mode-face_3d_dp0.01":
-        "sphere: centre snapped to the lattice, r rounded to whole dp; shells differ too: missing 79, extra 30, wrong 0",
-    "sphere_mode-face_3d_dp0.0137":
-        "sphere: centre snapped to the lattice, r rounded to whole dp; shells differ too: missing 40, extra 24, wrong 0",
-    "sphere_mode-solid_3d_dp0.008":
-        "sphere: centre snapped to the lattice, r rounded to whole dp; shells differ too: missing 178, extra 0, wrong 0",
-    "sphere_mode-solid_3d_dp0.01":
-        "sphere: centre snapped to the lattice, r rounded to whole dp; shells differ too: missing 100, extra 0, wrong 0",
-    "sphere_mode-solid_3d_dp0.0137":
-        "sphere: centre snapped to the lattice, r rounded to whole dp; shells differ too: missing 51, extra 0, wrong 0",
-    "sphere_r0.03-off03_3d_dp0.008":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 123, extra 3, wrong 0",
-    "sphere_r0.03-off03_3d_dp0.01":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 22, extra 18, wrong 0",
-    "sphere_r0.03-off03_3d_dp0.0137":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 9, extra 6, wrong 0",
-    "sphere_r0.03-off05_3d_dp0.008":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 139, extra 6, wrong 0",
-    "sphere_r0.03-off05_3d_dp0.01":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 40, extra 21, wrong 0",
-    "sphere_r0.03-off05_3d_dp0.0137":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 15, extra 22, wrong 0",
-    "sphere_r0.03-on_3d_dp0.008":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 96, extra 0, wrong 0",
-    "sphere_r0.0417-off03_3d_dp0.008":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 31, extra 60, wrong 0",
-    "sphere_r0.0417-off03_3d_dp0.01":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 42, extra 27, wrong 0",
-    "sphere_r0.0417-off03_3d_dp0.0137":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 19, extra 18, wrong 0",
-    "sphere_r0.0417-off05_3d_dp0.008":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 91, extra 72, wrong 0",
-    "sphere_r0.0417-off05_3d_dp0.01":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 63, extra 58, wrong 0",
-    "sphere_r0.0417-off05_3d_dp0.0137":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 40, extra 21, wrong 0",
-    "sphere_r0.0417-on_3d_dp0.008":
-        "sphere: centre snapped to the lattice, r rounded to whole dp, d < (R+0.6) dp: missing 0, extra 12, wrong 0",
     "state_resetdraw_2d_dp0.008":
         "resetdraw erases the points drawn before, restores the solid default: missing 0, extra 102, wrong 0, constants",
     "state_resetdraw_2d_dp0.01":
