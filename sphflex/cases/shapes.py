@@ -177,6 +177,8 @@ SPHERE_SOLID = 0.015
 def sphere_lattice(lat: Lattice, center, radius: float, mode="full"):
     """GenCase's sphere of ``radius`` about ``center`` in draw mode ``mode`` (``full``, ``face``
     (also each layer of a layered sphere) or ``solid``): see :data:`SPHERE_REACH`."""
+    span = 2.0 * radius / lat.dp + 5.0
+    check_count(span ** lat.dim if span < 1e100 else math.inf, "the sphere")
     k0 = cell_of(lat.coord(center))
     R = math.floor(radius / lat.dp + 0.5 + EPS)
     if mode == "solid":
@@ -185,7 +187,6 @@ def sphere_lattice(lat: Lattice, center, radius: float, mode="full"):
         inner, outer = R - SPHERE_INNER, R + SPHERE_REACH
     else:
         inner, outer = None, R + SPHERE_REACH
-    check_count((2.0 * math.ceil(outer) + 1) ** lat.dim, "the sphere")
     n = int(math.ceil(outer))
     ax = [np.arange(-n, n + 1) for _ in range(3)]
     if lat.dim == 2:
