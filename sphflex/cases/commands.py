@@ -494,7 +494,11 @@ class Drawer:
         mode = self.st.mode
         for v in layers:
             rad = radius + v * self.lat.dp
-            if mode == "full" and len(layers) == 1:
+            axis = np.abs(p2 - p1)
+            aligned = np.count_nonzero(axis > 1e-12 * max(float(axis.max()), 1.0)) == 1
+            if mode == "full" and len(layers) == 1 and aligned and not mask:
+                out.append(shapes.cylinder_aligned(self.lat, p1, p2, rad))
+            elif mode == "full" and len(layers) == 1:
                 out.append(shapes.cylinder(self.lat, p1, p2, rad))
             elif mode in ("face", "full"):
                 out.append(shapes.cylinder(self.lat, p1, p2, rad, covers=covers, solid=False,

@@ -204,6 +204,47 @@ def sphere_lattice(lat: Lattice, center, radius: float, mode="full"):
     return np.unique(lat.linear(ijk))
 
 
+def cylinder_aligned(lat: Lattice, p1, p2, radius: float):
+    """GenCase's full-mode cylinder whose axis runs along a lattice axis: the layers of the cells
+    the axis touches (box rule), each a disc about the lattice line nearest the axis (ties up);
+    the middle layers hold the points at ``d < (R + 0.6) dp`` as a full-mode sphere, the two end
+    layers (covers) those at ``d <= r`` as a solid-mode one (probe cases ``cyl_z``, ``cyl_x``,
+    ``cyl_disc``, ``cyl_axisx``: docs/gencase-probes.md)."""
+    p1 = np.asarray(p1, float)
+    p2 = np.asarray(p2, float)
+    ax = int(np.argmax(np.abs(p2 - p1)))
+    span = 2.0 * radius / lat.dp + 5.0
+    check_count(span ** 2 if span < 1e100 else math.inf, "the cylinder's cross-section")
+    c1, c2 = lat.coord(p1), lat.coord(p2)
+    ka, kb = sorted((int(cell_of(c1[ax])), int(cell_of(c2[ax]))))
+    k0 = cell_of(c1)
+    R = math.floor(radius / lat.dp + 0.5 + EPS)
+    others = [a for a in range(3) if a != ax and not (lat.dim == 2 and a == 1)]
+    n = int(math.ceil(max(R + SPHERE_REACH, radius / lat.dp + SPHERE_SOLID)))
+    grids = np.meshgrid(*[np.arange(-n, n + 1)] * len(others), indexing="ij")
+    off = np.stack([g.ravel() for g in grids], axis=1)
+    d2 = np.sum(off * off, axis=1)
+    mid = off[d2 < (R + SPHERE_REACH) ** 2]
+    end = off[d2 <= (radius / lat.dp + SPHERE_SOLID) ** 2]
+    lo = max(ka, 0)
+    hi = min(kb, int(lat.n[ax]) - 1)
+    out = []
+    base = k0.copy()
+    if lat.dim == 2:
+        base[1] = 0
+    for L in range(lo, hi + 1):
+        disc = end if L in (ka, kb) else mid
+        ijk = np.repeat(base[None, :], len(disc), axis=0)
+        ijk[:, others] += disc
+        ijk[:, ax] = L
+        out.append(ijk)
+    if not out:
+        return np.empty(0, dtype=np.int64)
+    ijk = np.concatenate(out)
+    ijk = ijk[lat.inside(ijk)]
+    return np.unique(lat.linear(ijk))
+
+
 def _axis_frame(p1, p2):
     p1 = np.asarray(p1, float)
     p2 = np.asarray(p2, float)

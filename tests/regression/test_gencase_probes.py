@@ -27,8 +27,6 @@ CASES = REFERENCE["cases"]
 KNOWN_MISMATCHES = {
     "circle_layers-neg_2d_dp0.01":
         "sphere: centre snapped to the lattice, r rounded to whole dp; shells differ too: missing 0, extra 115, wrong 0",
-    "cyl_axisx-r0.03_2d_dp0.008":
-        "cylinder: r rounded to whole dp, covers one ring smaller than the tube: missing 7, extra 2, wrong 0",
     "cyl_disc-layers-pos_2d_dp0.008":
         "cylinder r rounded to whole dp; face/solid/layer shells differ: missing 19, extra 10, wrong 0",
     "cyl_disc-layers-pos_2d_dp0.01":
@@ -41,16 +39,6 @@ KNOWN_MISMATCHES = {
         "cylinder r rounded to whole dp; face/solid/layer shells differ: missing 17, extra 18, wrong 0",
     "cyl_disc-mode-face_2d_dp0.0137":
         "cylinder r rounded to whole dp; face/solid/layer shells differ: missing 12, extra 11, wrong 0",
-    "cyl_disc-r0.05_2d_dp0.008":
-        "cylinder: r rounded to whole dp, covers one ring smaller than the tube: missing 0, extra 8, wrong 0",
-    "cyl_disc-r0.05_2d_dp0.0137":
-        "cylinder: r rounded to whole dp, covers one ring smaller than the tube: missing 12, extra 0, wrong 0",
-    "cyl_disc-r0.0731-off_2d_dp0.008":
-        "cylinder: r rounded to whole dp, covers one ring smaller than the tube: missing 8, extra 5, wrong 0",
-    "cyl_disc-r0.0731-off_2d_dp0.01":
-        "cylinder: r rounded to whole dp, covers one ring smaller than the tube: missing 0, extra 18, wrong 0",
-    "cyl_disc-r0.0731-off_2d_dp0.0137":
-        "cylinder: r rounded to whole dp, covers one ring smaller than the tube: missing 0, extra 11, wrong 0",
     "cyl_layers-pos_3d_dp0.008":
         "cylinder r rounded to whole dp; face/solid/layer shells differ: missing 390, extra 114, wrong 0",
     "cyl_layers-pos_3d_dp0.01":
@@ -99,24 +87,10 @@ KNOWN_MISMATCHES = {
         "cylinder: r rounded to whole dp, covers one ring smaller than the tube: missing 138, extra 11, wrong 0",
     "cyl_oblique_3d_dp0.0137":
         "cylinder: r rounded to whole dp, covers one ring smaller than the tube: missing 31, extra 11, wrong 0",
-    "cyl_x-r0.03_3d_dp0.008":
-        "cylinder: r rounded to whole dp, covers one ring smaller than the tube: missing 96, extra 32, wrong 0",
     "cyl_x-r0.03_3d_dp0.01":
         "cylinder: r rounded to whole dp, covers one ring smaller than the tube: missing 0, extra 20, wrong 0",
-    "cyl_x-r0.03_3d_dp0.0137":
-        "cylinder: r rounded to whole dp, covers one ring smaller than the tube: missing 0, extra 16, wrong 0",
-    "cyl_z-r0.03_3d_dp0.008":
-        "cylinder: r rounded to whole dp, covers one ring smaller than the tube: missing 96, extra 32, wrong 0",
     "cyl_z-r0.03_3d_dp0.01":
         "cylinder: r rounded to whole dp, covers one ring smaller than the tube: missing 0, extra 20, wrong 0",
-    "cyl_z-r0.03_3d_dp0.0137":
-        "cylinder: r rounded to whole dp, covers one ring smaller than the tube: missing 0, extra 16, wrong 0",
-    "cyl_z-r0.0417-off_3d_dp0.008":
-        "cylinder: r rounded to whole dp, covers one ring smaller than the tube: missing 24, extra 110, wrong 0",
-    "cyl_z-r0.0417-off_3d_dp0.01":
-        "cylinder: r rounded to whole dp, covers one ring smaller than the tube: missing 18, extra 42, wrong 0",
-    "cyl_z-r0.0417-off_3d_dp0.0137":
-        "cylinder: r rounded to whole dp, covers one ring smaller than the tube: missing 12, extra 28, wrong 0",
     "default_box-all_2d_dp0.008":
         "GenCase's default draw mode is solid: solids (fluid box too) lose their outer layer"
         ": missing 0, extra 12, wrong 0, constants",
@@ -296,12 +270,8 @@ KNOWN_MISMATCHES = {
         ": missing 63, extra 42, wrong 0",
     "layers_top-half_3d_dp0.01":
         "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 0, extra 99, wrong 0",
-    "matrix_move-cyl_3d_dp0.008":
-        "the sphere / cylinder rounding rule: missing 99, extra 26, wrong 0",
     "matrix_move-cyl_3d_dp0.01":
         "the sphere / cylinder rounding rule: missing 7, extra 43, wrong 0",
-    "matrix_move-cyl_3d_dp0.0137":
-        "the sphere / cylinder rounding rule: missing 10, extra 33, wrong 0",
     "matrix_rotate-move-order_2d_dp0.008":
         "rotate turns the other way in GenCase (-ang); edge cells differ: missing 118, extra 115, wrong 0",
     "matrix_rotate-move-order_2d_dp0.01":
