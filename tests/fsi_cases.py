@@ -22,6 +22,16 @@ def hydrostatic_plate(path, c0=HYDRO_CI_C0):
     return str(path)
 
 
+def mid_deflection(out, t_start=0.02):
+    """The mid-span probe's deflection averaged over whole periods after ``t_start``: (w, periods)."""
+    import numpy as np
+
+    from sphflex.post.analytic import whole_period_mean
+
+    p = np.genfromtxt(os.path.join(str(out), "probes", "mid.csv"), delimiter=";", names=True)
+    return whole_period_mean(p["time_s"], p["uz_0_m"], t_start=t_start)
+
+
 def hydro_vars(**kw):
     v = dict(HYDRO_CI)
     v.update(kw)

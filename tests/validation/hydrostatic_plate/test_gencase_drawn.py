@@ -10,11 +10,10 @@ ends held where the walls were drawn.
 import numpy as np
 import pytest
 
-from sphflex.post.analytic import whole_period_mean
 from sphflex.runner import open_case, run
 
 from ...conftest import CASES
-from ...fsi_cases import HYDRO_CI, HYDRO_CI_C0, hydro_vars
+from ...fsi_cases import HYDRO_CI, HYDRO_CI_C0, hydro_vars, mid_deflection
 
 TMAX = 0.21
 W_FE = -9.1916e-4          # plane-strain FE, L = 0.2 m, T = 0.01 m, H = 0.05 m, E = 3e7 Pa, nu = 0.3
@@ -38,8 +37,7 @@ def gencase_plate_run(tmp_path_factory):
 @pytest.mark.validation
 def test_mid_span_deflection_within_5_percent_of_the_continuum(gencase_plate_run):
     out, case, info = gencase_plate_run
-    p = np.genfromtxt(out / "probes" / "mid.csv", delimiter=";", names=True)
-    w, periods = whole_period_mean(p["time_s"], p["uz_0_m"], t_start=0.02)
+    w, periods = mid_deflection(out)
     err = w / W_FE - 1
     print(f"GenCase-drawn plate, 10 across, default settings: {w:.5e} m over {periods} periods, "
           f"plane-strain FE {W_FE:.5e} m: {100 * err:+.2f} %")

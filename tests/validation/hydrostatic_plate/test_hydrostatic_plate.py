@@ -19,7 +19,7 @@ import pytest
 from sphflex.post.analytic import hydrostatic_plate_deflection, whole_period_mean
 from sphflex.runner import open_case, run
 
-from ...fsi_cases import HYDRO_CI, hydro_vars, hydrostatic_plate
+from ...fsi_cases import HYDRO_CI, hydro_vars, hydrostatic_plate, mid_deflection
 
 TMAX = 0.21
 
@@ -39,8 +39,7 @@ def plate_run(request, tmp_path_factory):
 @pytest.mark.validation
 def test_mid_span_deflection_within_5_percent(plate_run):
     out, case, info = plate_run
-    p = np.genfromtxt(out / "probes" / "mid.csv", delimiter=";", names=True)
-    w, periods = whole_period_mean(p["time_s"], p["uz_0_m"], t_start=0.02)
+    w, periods = mid_deflection(out)
     ref = hydrostatic_plate_deflection(HYDRO_CI["E"], HYDRO_CI["nu"], HYDRO_CI["T"], HYDRO_CI["L"], HYDRO_CI["H"],
                                        rhos=HYDRO_CI["rhos"])
     err = w / ref - 1
