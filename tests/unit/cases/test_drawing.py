@@ -88,7 +88,10 @@ def test_cylinder_3d(case_file):
     c = load_case(case_file(cmds, pmin=(-1, -1, -1), pmax=(3, 3, 3)))
     i, j = np.meshgrid(np.arange(-5, 6), np.arange(-5, 6))
     assert c.dim == 3
-    assert c.np == int(np.sum(i * i + j * j <= 3.5 ** 2)) * 6
+    # GenCase's rule (docs/gencase-conventions.md): 6 layers (z = 0 .. 0.5); the 4 middle ones
+    # d < (R + 0.6) dp with R = 3, the two covers d <= r = 3 dp
+    d2 = i * i + j * j
+    assert c.np == 4 * int(np.sum(d2 < 3.6 ** 2)) + 2 * int(np.sum(d2 <= 3 ** 2))
 
 
 def test_free_drawn_cylinder_rings(case_file):
