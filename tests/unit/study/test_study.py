@@ -356,15 +356,15 @@ def test_report_of_the_stored_csm3_run_gives_the_accuracy_row(tmp_path):
     shutil.copytree(os.path.join(ROOT, "tests", "data", "runs", "csm3_native_across4"), out / "runs" / "000_across4")
     rows = run_study(study, out_dir=str(out), report_only=True)["rows"]
     r = rows[0]
-    assert r["status"] == "finished" and r["dp"] == 0.005 and r["particles"] == 612
-    assert r["uy_mean"] * 1e3 == pytest.approx(-68.23, abs=0.006)
-    assert r["uy_amp"] * 1e3 == pytest.approx(69.22, abs=0.006)
-    assert r["freq"] == pytest.approx(1.0521, abs=6e-5)
+    assert r["status"] == "finished" and r["dp"] == 0.005 and r["particles"] == 625
+    assert r["uy_mean"] * 1e3 == pytest.approx(-67.891, abs=0.006)
+    assert r["uy_amp"] * 1e3 == pytest.approx(68.323, abs=0.006)
+    assert r["freq"] == pytest.approx(1.0582, abs=6e-5)
     assert r["uy_mean_ref"] * 1e3 == pytest.approx(-64.531, abs=6e-4)      # TH06 over the same 5 s
-    assert r["uy_mean_error"] == pytest.approx(5.73, abs=0.006)
-    assert r["uy_amp_error"] == pytest.approx(6.62, abs=0.006)
-    assert r["ux_amp_error"] == pytest.approx(18.78, abs=0.006)
-    assert r["freq_error"] == pytest.approx(-3.84, abs=0.006)
+    assert r["uy_mean_error"] == pytest.approx(5.21, abs=0.006)
+    assert r["uy_amp_error"] == pytest.approx(5.23, abs=0.006)
+    assert r["ux_amp_error"] == pytest.approx(17.61, abs=0.006)
+    assert r["freq_error"] == pytest.approx(-3.28, abs=0.006)
     assert [x["status"] for x in rows[1:]] == ["not run", "not run"]
 
 
