@@ -53,8 +53,13 @@ CONSTANTS = """
 
 def make_case(tmp_path, commands, *, dp=0.1, pmin=(-1, 0, -1), pmax=(3, 0, 3), extra_casedef="",
               execution="", constants=CONSTANTS, predefinition="", lists="", name="Test_Def.xml",
-              mkconfig='<mkconfig boundcount="240" fluidcount="9" />'):
-    """Write a small DualSPHysics case file and return its path."""
+              mkconfig='<mkconfig boundcount="240" fluidcount="9" />', drawmode="full"):
+    """Write a small DualSPHysics case file and return its path.
+
+    ``drawmode``: the ``<setdrawmode>`` the main list starts with, as DualSPHysics' examples do
+    (GenCase's default without one is ``solid``); ``None`` leaves it out."""
+    if drawmode:
+        commands = f'<setdrawmode mode="{drawmode}" />\n' + textwrap.dedent(commands)
     text = f"""<?xml version="1.0" encoding="UTF-8" ?>
 <case>
     <casedef>{constants}

@@ -23,6 +23,7 @@ HEAD = """<?xml version="1.0" encoding="UTF-8" ?>
             </definition>
             <commands>
                 <mainlist>
+                    <setdrawmode mode="full" />
 {draw}
                 </mainlist>
             </commands>

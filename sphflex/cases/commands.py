@@ -26,18 +26,26 @@ SHAPE_ONLY = {
 }
 
 
+#: GenCase's draw mode without any <setdrawmode> (probe family ``default``), also inside named
+#: <list>s and after <resetdraw>
+DEFAULT_DRAW_MODE = "solid"
+
+
 class _State:
     def __init__(self):
         self.reset_draw()
+
+    def reset_draw(self):
+        """The state GenCase starts with, which <resetdraw> restores (probe ``state_resetdraw``
+        and the exploration cases of notes/mode.md): draw mode ``solid``, points drawn, no free
+        drawing, no mk, the identity matrix and no saved matrices."""
+        self.mode = DEFAULT_DRAW_MODE
+        self.draw_points = True
+        self.free_draw = False
         self.kind = None          # "fluid" | "bound" | "void"
         self.mk = None
         self.matrix = np.eye(4)
         self.saved = []
-
-    def reset_draw(self):
-        self.mode = "full"
-        self.draw_points = True
-        self.free_draw = False
 
 
 class Drawer:
@@ -147,8 +155,11 @@ class Drawer:
         self.st.free_draw = self.r.bool_(el, "auto", False)
 
     def cmd_resetdraw(self, el):
+        """GenCase's <resetdraw>: erases every point drawn so far and restores the starting state
+        (:meth:`_State.reset_draw`)."""
         self.r.check_attrs(el)
         self.st.reset_draw()
+        self.canvas = Canvas(self.lat, track_from=self.mkc["mkboundfirst"] if self.mkc else None)
 
     def _mk(self, el, kind):
         r = self.r

@@ -111,6 +111,7 @@ def load_case(path: str, dp: float | None = None, variables=None) -> Case:
         for el in r.children(pre, {"newvarcte", "newvar", "setvar"}):
             getattr(tmp, "cmd_" + el.tag)(el)
     definition = _read_definition(r, gparts["definition"], dp)
+    _builtin_variables(r, cst, definition)
     lat = _lattice(r, gparts["definition"], definition)
     drawer = Drawer(r, lat, mkconfig, drawer_vars)
     canvas = drawer.run_commands(gparts["commands"])
@@ -166,10 +167,7 @@ def load_case(path: str, dp: float | None = None, variables=None) -> Case:
         hswl = cst["hswl"]
     dim = lat.dim
     dpv = definition.dp
-    if cst["hdp"] is not None:
-        h = cst["hdp"] * dpv
-    else:
-        h = cst["coefh"] * math.sqrt(dim * dpv * dpv)
+    h = _smoothing_length(cst, dim, dpv)
     speedsystem = math.sqrt(g * hswl) if cst["speedsystem_auto"] else cst["speedsystem"]
     if cst["speedsound_auto"]:
         cs0 = max(cst["coefsound"] * speedsystem, 10.0 * math.sqrt(g * hswl))
@@ -178,8 +176,6 @@ def load_case(path: str, dp: float | None = None, variables=None) -> Case:
     b = cst["b"] if cst["b"] is not None else cs0 * cs0 * cst["rhop0"] / cst["gamma"]
     massbound = cst["massbound"] if cst["massbound"] is not None else cst["rhop0"] * dpv ** dim
     massfluid = cst["massfluid"] if cst["massfluid"] is not None else cst["rhop0"] * dpv ** dim
-    if cst["h"] is not None:
-        h = cst["h"]
     for what, v in (("h", h), ("speedsystem", speedsystem), ("speedsound", cs0), ("b", b),
                     ("massbound", massbound), ("massfluid", massfluid)):
         # each input is finite, but products of extreme ones may not be
@@ -351,6 +347,32 @@ def _read_definition(r: Reader, el, dp_override):
         r.variables[f"PosMin_{ax}"] = pmin[a]
         r.variables[f"PosMax_{ax}"] = pmax[a]
     return Definition(dp=dp, pointref=pref, pointmin=pmin, pointmax=pmax)
+
+
+def _smoothing_length(cst, dim, dp):
+    """h: ``<h>`` when given, else ``hdp*dp`` (which wins over ``coefh``), else ``coefh*sqrt(dim dp^2)``."""
+    if cst["h"] is not None:
+        return cst["h"]
+    if cst["hdp"] is not None:
+        return cst["hdp"] * dp
+    return cst["coefh"] * math.sqrt(dim * dp * dp)
+
+
+def _builtin_variables(r: Reader, cst, d: Definition):
+    """The variables GenCase defines once ``<definition>`` is read: ``Dp``, ``PosMin_*``,
+    ``PosMax_*`` (set by :func:`_read_definition`), ``H`` (h), ``MassBound``, ``MassFluid``,
+    ``Data2D`` (1 in 2-D) and ``Data2DPosy`` (measured: exploration cases of the h-mode notes).
+    GenCase's replace a ``<predefinition>`` variable of the same name (probe ``newvar_builtin-H``);
+    sphflex keeps the user's value of ``H``, ``MassBound``, ``MassFluid``, ``Data2D*`` **(choice,
+    not GenCase's rule)**: ``cases/hydrostatic_plate*.xml`` name their water depth ``H``."""
+    dim = 2 if d.pointmin[1] == d.pointmax[1] else 3
+    dp = d.dp
+    for name, value in (
+            ("Data2D", 1.0 if dim == 2 else 0.0), ("Data2DPosy", d.pointmin[1] if dim == 2 else 0.0),
+            ("H", _smoothing_length(cst, dim, dp)),
+            ("MassBound", cst["massbound"] if cst["massbound"] is not None else cst["rhop0"] * dp ** dim),
+            ("MassFluid", cst["massfluid"] if cst["massfluid"] is not None else cst["rhop0"] * dp ** dim)):
+        r.variables.setdefault(name, value)
 
 
 #: lattice points of pointmin..pointmax a case may span (drawn points are limited separately, by memory)
@@ -555,7 +577,8 @@ def _initial_density(c: Constants, lat: Lattice, pos, mode: int):
     depth / B)^(1/gamma)``, the inverse of Tait's equation.
     """
     gz = -c.gravity[2]
-    if mode == 1 or gz <= 0:
+    if mode == 1 or gz <= 0 or c.b <= 0:
+        # b = 0: no fluid column is taller than one particle (hswl = 0, as GenCase gives then)
         return np.full(len(pos), c.rhop0)
     if mode == 3:
         top = np.full(len(pos), pos[:, 2].max())

@@ -91,60 +91,22 @@ KNOWN_MISMATCHES = {
         "cylinder: r rounded to whole dp, covers one ring smaller than the tube: missing 0, extra 20, wrong 0",
     "cyl_z-r0.03_3d_dp0.01":
         "cylinder: r rounded to whole dp, covers one ring smaller than the tube: missing 0, extra 20, wrong 0",
-    "default_box-all_2d_dp0.008":
-        "GenCase's default draw mode is solid: solids (fluid box too) lose their outer layer"
-        ": missing 0, extra 12, wrong 0, constants",
-    "default_box-all_2d_dp0.01":
-        "GenCase's default draw mode is solid: solids (fluid box too) lose their outer layer"
-        ": missing 0, extra 12, wrong 0, constants",
-    "default_box-all_2d_dp0.0137":
-        "GenCase's default draw mode is solid: solids (fluid box too) lose their outer layer"
-        ": missing 0, extra 12, wrong 0, constants",
-    "default_box-solid_2d_dp0.008":
-        "GenCase's default draw mode is solid: solids (fluid box too) lose their outer layer"
-        ": missing 0, extra 98, wrong 0, constants",
-    "default_box-solid_2d_dp0.01":
-        "GenCase's default draw mode is solid: solids (fluid box too) lose their outer layer"
-        ": missing 0, extra 82, wrong 0, constants",
-    "default_box-solid_2d_dp0.0137":
-        "GenCase's default draw mode is solid: solids (fluid box too) lose their outer layer"
-        ": missing 0, extra 64, wrong 0, constants",
     "default_box-solid_3d_dp0.008":
-        "GenCase's default draw mode is solid: solids (fluid box too) lose their outer layer"
-        ": missing 0, extra 640, wrong 0, constants",
+        "3-D solid mode (the default): GenCase keeps the (xmin,ymax) and (xmax,ymin) vertical edges: missing 16, extra 0, wrong 0",
     "default_box-solid_3d_dp0.01":
-        "GenCase's default draw mode is solid: solids (fluid box too) lose their outer layer"
-        ": missing 0, extra 392, wrong 0, constants",
+        "3-D solid mode (the default): GenCase keeps the (xmin,ymax) and (xmax,ymin) vertical edges: missing 12, extra 0, wrong 0",
     "default_box-solid_3d_dp0.0137":
-        "GenCase's default draw mode is solid: solids (fluid box too) lose their outer layer"
-        ": missing 0, extra 163, wrong 0, constants",
-    "default_circle_2d_dp0.008":
-        "GenCase's default draw mode is solid: solids (fluid box too) lose their outer layer"
-        ": missing 0, extra 41, wrong 0, constants",
-    "default_circle_2d_dp0.01":
-        "GenCase's default draw mode is solid: solids (fluid box too) lose their outer layer"
-        ": missing 0, extra 30, wrong 0, constants",
-    "default_circle_2d_dp0.0137":
-        "GenCase's default draw mode is solid: solids (fluid box too) lose their outer layer"
-        ": missing 0, extra 31, wrong 0, constants",
+        "3-D solid mode (the default): GenCase keeps the (xmin,ymax) and (xmax,ymin) vertical edges: missing 12, extra 0, wrong 0",
     "default_cyl_3d_dp0.008":
-        "GenCase's default draw mode is solid: solids (fluid box too) lose their outer layer"
-        ": missing 0, extra 240, wrong 0, constants",
+        "solid-mode cylinder (the default) keeps sphflex's former rule; fluid box as 3-D solid mode: missing 170, extra 62, wrong 0",
     "default_cyl_3d_dp0.01":
-        "GenCase's default draw mode is solid: solids (fluid box too) lose their outer layer"
-        ": missing 0, extra 192, wrong 0, constants",
+        "solid-mode cylinder (the default) keeps sphflex's former rule; fluid box as 3-D solid mode: missing 52, extra 42, wrong 0",
     "default_cyl_3d_dp0.0137":
-        "GenCase's default draw mode is solid: solids (fluid box too) lose their outer layer"
-        ": missing 0, extra 97, wrong 0, constants",
+        "solid-mode cylinder (the default) keeps sphflex's former rule; fluid box as 3-D solid mode: missing 24, extra 18, wrong 0",
     "default_sphere_3d_dp0.008":
-        "GenCase's default draw mode is solid: solids (fluid box too) lose their outer layer"
-        ": missing 1, extra 174, wrong 0, constants",
+        "the fluid box in 3-D solid mode (the default): GenCase keeps two vertical edges: missing 2, extra 0, wrong 0",
     "default_sphere_3d_dp0.01":
-        "GenCase's default draw mode is solid: solids (fluid box too) lose their outer layer"
-        ": missing 0, extra 141, wrong 0, constants",
-    "default_sphere_3d_dp0.0137":
-        "GenCase's default draw mode is solid: solids (fluid box too) lose their outer layer"
-        ": missing 0, extra 62, wrong 0, constants",
+        "the fluid box in 3-D solid mode (the default): GenCase keeps two vertical edges: missing 2, extra 0, wrong 0",
     "drawmode_box-solid_3d_dp0.008":
         "3-D solid mode: GenCase keeps the (xmin,ymax) and (xmax,ymin) vertical edges: missing 14, extra 0, wrong 0",
     "drawmode_box-solid_3d_dp0.01":
@@ -390,12 +352,6 @@ KNOWN_MISMATCHES = {
         "sphflex refuses <redrawbox>; GenCase draws it",
     "refused_redrawbox_2d_dp0.0137":
         "sphflex refuses <redrawbox>; GenCase draws it",
-    "state_resetdraw_2d_dp0.008":
-        "resetdraw erases the points drawn before, restores the solid default: missing 0, extra 102, wrong 0, constants",
-    "state_resetdraw_2d_dp0.01":
-        "resetdraw erases the points drawn before, restores the solid default: missing 0, extra 86, wrong 0, constants",
-    "state_resetdraw_2d_dp0.0137":
-        "resetdraw erases the points drawn before, restores the solid default: missing 0, extra 68, wrong 0, constants",
 }
 
 

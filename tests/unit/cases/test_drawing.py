@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from sphflex import load_case
+from sphflex.errors import CaseError
 
 
 def box(fill, p, s, layers=None, tag="size"):
@@ -189,9 +190,27 @@ def test_matrix_move_and_rotate(case_file):
 
 
 def test_inactive_points_then_reset(case_file):
+    # GenCase's <resetdraw> (probe state_resetdraw, notes of the h-mode branch) restores its starting
+    # state: points drawn again, draw mode solid (a 6 x 6 box keeps its 4 x 4 inside), no mk
     lists = '<list name="Shapes"><setactive drawpoints="0" />' + box("solid", (0, -1, 0), (1, 2, 1)) + '<resetdraw /></list>'
+    cmds = '<setmkfluid mk="0" /><runlist name="Shapes" /><setmkfluid mk="0" />' + box("solid", (0, -1, 0), (0.5, 2, 0.5))
+    assert load_case(case_file(cmds, lists=lists)).np == 16
+    # the mk is forgotten too: GenCase then draws nothing, sphflex says so
     cmds = '<setmkfluid mk="0" /><runlist name="Shapes" />' + box("solid", (0, -1, 0), (0.5, 2, 0.5))
-    assert load_case(case_file(cmds, lists=lists)).np == 36
+    with pytest.raises(CaseError, match="nothing to draw with"):
+        load_case(case_file(cmds, lists=lists))
+
+
+def test_resetdraw_erases_the_points_and_the_matrix(case_file):
+    # GenCase (exploration cases r_erase, r_matrix2, r_stack of the h-mode notes): the points drawn
+    # before <resetdraw> are gone, and the matrix (saved ones too) is the identity again
+    cmds = ('<setmkbound mk="1" />' + box("solid", (1, -1, 1), (0.5, 2, 0.5))
+            + '<move x="0.5" y="0" z="0.5" /><matrixsave /><resetdraw /><setdrawmode mode="full" />'
+            + '<setmkfluid mk="0" />' + box("solid", (0, -1, 0), (0.5, 2, 0.5)))
+    case = load_case(case_file(cmds))
+    assert case.np == 36 and case.particles.pos[:, 0].min() == pytest.approx(0.0, abs=1e-12)
+    with pytest.raises(CaseError, match="no matrix was saved"):
+        load_case(case_file(cmds.replace("<setdrawmode", "<matrixload /><setdrawmode")))
 
 
 def test_dp_and_var_overrides(case_file):

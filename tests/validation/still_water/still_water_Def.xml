@@ -23,6 +23,7 @@
             </definition>
             <commands>
                 <mainlist>
+                    <setdrawmode mode="full" />
                     <setmkfluid mk="0" />
                     <drawbox><boxfill>solid</boxfill><point x="0" y="-1" z="0" /><size x="0.405" y="2" z="0.3" /></drawbox>
                     <setmkbound mk="0" />
