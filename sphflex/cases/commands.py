@@ -373,7 +373,7 @@ class Drawer:
                 g = max(layers) * self.lat.dp      # a solid box with layers is the largest grown box
                 box = (lo - g, hi + g)
             if mode == "wire":
-                cells = shapes.box_edges(self.lat, lo, hi)
+                cells = shapes.box_wire(self.lat, lo, hi)
             else:
                 cells = shapes.box_aligned(self.lat, lo, hi, sorted(faces), solid,
                                            interior_only=(mode == "solid" and solid), layers=layers)

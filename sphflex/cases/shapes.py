@@ -48,11 +48,17 @@ def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=Fals
             lo, hi = [], []
             for a in range(3):
                 l_, h_ = _range(lat, pmin[a] - off, pmax[a] + off, a)
-                if interior_only:
-                    l_, h_ = l_ + 1, h_ - 1
                 lo.append(l_)
                 hi.append(h_)
-            out.append(_block(lat, lo, hi))
+            if interior_only:
+                out.append(_block(lat, [x + 1 for x in lo], [x - 1 for x in hi]))
+                # GenCase also keeps the cells of its triangulation's inner face (the diagonal
+                # plane) through the inside layers of z: box_diagonal_cells; not when the box is
+                # one cell across in x or y (exploration cases t2_w1, t3_x1, t3_y1, rndb40)
+                if hi[0] > lo[0] and hi[1] > lo[1]:
+                    out.append(box_diagonal_cells(lat, lo, hi, range(lo[2] + 1, hi[2])))
+            else:
+                out.append(_block(lat, lo, hi))
             continue
         # the box grown by the layer's offset on each side whose face is drawn (so that the
         # layers of two drawn faces meet at their corner), then those faces of the grown box
@@ -93,6 +99,64 @@ def box_edges(lat: Lattice, pmin, pmax):
                 lo[c], hi[c] = _range(lat, vc, vc, c)
                 out.append(_block(lat, lo, hi))
     return _union(out)
+
+
+#: GenCase draws a box as triangles: its bottom and top faces are split by the diagonal from
+#: (xmin, ymax) to (xmax, ymin) of the box's cell range, and a triangle edge takes the cells whose
+#: point lies at most BOX_DIAGONAL_REACH dp from that line (in lattice indices). Measured on the
+#: probe cases drawmode_box-wire (the diagonals of wire mode, 2-D and 3-D), drawmode_box-solid_3d
+#: and default_box-solid_3d (solid mode keeps the diagonal plane through the inside layers of z) and
+#: on 80 exploration boxes (notes of the h-mode branch): every cell at 0.6 dp is taken (a diagonal
+#: with normal (3, 4)), none at 0.6054 or more, so values in [0.6, 0.6054) fit.
+BOX_DIAGONAL_REACH = 0.6
+
+
+def box_diagonal_cells(lat: Lattice, lo, hi, ks):
+    """Cells at most :data:`BOX_DIAGONAL_REACH` from the diagonal from ``(lo[0], hi[1])`` to
+    ``(hi[0], lo[1])`` (the box's cell range, unclipped), in the layers ``ks`` of z, inside the box
+    and the lattice."""
+    ks = np.asarray([k for k in ks if 0 <= k < lat.n[2] and lo[2] <= k <= hi[2]], dtype=np.int64)
+    if ks.size == 0:
+        return _empty()
+    a = np.array([lo[0], hi[1]], float)          # the diagonal's ends, (i, j)
+    d = np.array([hi[0] - lo[0], lo[1] - hi[1]], float)
+    length = float(np.hypot(*d))
+    # walk along the longer axis u; on the other, v, the band is |v - v_line| * |d_u| / L < reach
+    u = 0 if abs(d[0]) >= abs(d[1]) else 1
+    v = 1 - u
+    lim = [(max(lo[0], 0), min(hi[0], int(lat.n[0]) - 1)), (max(lo[1], 0), min(hi[1], int(lat.n[1]) - 1))]
+    if lim[0][0] > lim[0][1] or lim[1][0] > lim[1][1]:
+        return _empty()
+    us = np.arange(lim[u][0], lim[u][1] + 1, dtype=np.int64)
+    if length == 0:
+        vline = np.full(len(us), a[v])
+        width = BOX_DIAGONAL_REACH
+    else:
+        vline = a[v] + (us - a[u]) * (d[v] / d[u])
+        width = BOX_DIAGONAL_REACH * length / abs(d[u])
+    out = []
+    for dv in range(-int(math.ceil(width)) - 1, int(math.ceil(width)) + 2):
+        vs = np.round(vline).astype(np.int64) + dv
+        m = (np.abs(vs - vline) <= width * (1 + 1e-9)) & (vs >= lim[v][0]) & (vs <= lim[v][1])
+        ij = np.zeros((int(m.sum()), 2), dtype=np.int64)
+        ij[:, u], ij[:, v] = us[m], vs[m]
+        out.append(ij)
+    ij = np.unique(np.concatenate(out), axis=0)
+    if not len(ij):
+        return _empty()
+    ijk = np.concatenate([np.c_[ij, np.full(len(ij), k)] for k in ks])
+    return np.unique(lat.linear(ijk))
+
+
+def box_wire(lat: Lattice, pmin, pmax):
+    """Draw mode ``wire``: the 12 edges and the diagonals of the bottom and top faces
+    (:data:`BOX_DIAGONAL_REACH`)."""
+    lo, hi = [], []
+    for a in range(3):
+        l_, h_ = _range(lat, pmin[a], pmax[a], a)
+        lo.append(l_)
+        hi.append(h_)
+    return _union([box_edges(lat, pmin, pmax), box_diagonal_cells(lat, lo, hi, sorted({lo[2], hi[2]}))])
 
 
 def _range(lat: Lattice, a: float, b: float, axis: int):

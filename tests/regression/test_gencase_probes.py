@@ -91,40 +91,12 @@ KNOWN_MISMATCHES = {
         "cylinder: r rounded to whole dp, covers one ring smaller than the tube: missing 0, extra 20, wrong 0",
     "cyl_z-r0.03_3d_dp0.01":
         "cylinder: r rounded to whole dp, covers one ring smaller than the tube: missing 0, extra 20, wrong 0",
-    "default_box-solid_3d_dp0.008":
-        "3-D solid mode (the default): GenCase keeps the (xmin,ymax) and (xmax,ymin) vertical edges: missing 16, extra 0, wrong 0",
-    "default_box-solid_3d_dp0.01":
-        "3-D solid mode (the default): GenCase keeps the (xmin,ymax) and (xmax,ymin) vertical edges: missing 12, extra 0, wrong 0",
-    "default_box-solid_3d_dp0.0137":
-        "3-D solid mode (the default): GenCase keeps the (xmin,ymax) and (xmax,ymin) vertical edges: missing 12, extra 0, wrong 0",
     "default_cyl_3d_dp0.008":
-        "solid-mode cylinder (the default) keeps sphflex's former rule; fluid box as 3-D solid mode: missing 170, extra 62, wrong 0",
+        "solid-mode cylinder (the default) keeps sphflex's former rule (branch h-cyl reworks it): missing 168, extra 62, wrong 0",
     "default_cyl_3d_dp0.01":
-        "solid-mode cylinder (the default) keeps sphflex's former rule; fluid box as 3-D solid mode: missing 52, extra 42, wrong 0",
+        "solid-mode cylinder (the default) keeps sphflex's former rule (branch h-cyl reworks it): missing 50, extra 42, wrong 0",
     "default_cyl_3d_dp0.0137":
-        "solid-mode cylinder (the default) keeps sphflex's former rule; fluid box as 3-D solid mode: missing 24, extra 18, wrong 0",
-    "default_sphere_3d_dp0.008":
-        "the fluid box in 3-D solid mode (the default): GenCase keeps two vertical edges: missing 2, extra 0, wrong 0",
-    "default_sphere_3d_dp0.01":
-        "the fluid box in 3-D solid mode (the default): GenCase keeps two vertical edges: missing 2, extra 0, wrong 0",
-    "drawmode_box-solid_3d_dp0.008":
-        "3-D solid mode: GenCase keeps the (xmin,ymax) and (xmax,ymin) vertical edges: missing 14, extra 0, wrong 0",
-    "drawmode_box-solid_3d_dp0.01":
-        "3-D solid mode: GenCase keeps the (xmin,ymax) and (xmax,ymin) vertical edges: missing 10, extra 0, wrong 0",
-    "drawmode_box-solid_3d_dp0.0137":
-        "3-D solid mode: GenCase keeps the (xmin,ymax) and (xmax,ymin) vertical edges: missing 12, extra 0, wrong 0",
-    "drawmode_box-wire_2d_dp0.008":
-        "wire mode: GenCase also draws a diagonal of each face: missing 4, extra 0, wrong 0",
-    "drawmode_box-wire_2d_dp0.01":
-        "wire mode: GenCase also draws a diagonal of each face: missing 2, extra 0, wrong 0",
-    "drawmode_box-wire_2d_dp0.0137":
-        "wire mode: GenCase also draws a diagonal of each face: missing 4, extra 0, wrong 0",
-    "drawmode_box-wire_3d_dp0.008":
-        "wire mode: GenCase also draws a diagonal of each face: missing 36, extra 0, wrong 0",
-    "drawmode_box-wire_3d_dp0.01":
-        "wire mode: GenCase also draws a diagonal of each face: missing 26, extra 0, wrong 0",
-    "drawmode_box-wire_3d_dp0.0137":
-        "wire mode: GenCase also draws a diagonal of each face: missing 16, extra 0, wrong 0",
+        "solid-mode cylinder (the default) keeps sphflex's former rule (branch h-cyl reworks it): missing 24, extra 18, wrong 0",
     "extrude_closed_3d_dp0.008":
         "closed drawextrude: GenCase draws the walls only, not the filled prism: missing 9, extra 260, wrong 0",
     "extrude_closed_3d_dp0.01":

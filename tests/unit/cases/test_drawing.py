@@ -227,3 +227,40 @@ def test_builtin_variables(case_file):
     cmds = '<setmkfluid mk="0" />' + box("solid", ("#PosMin_x+Dp", -1, 0), ("#2*Dp", 2, "#-Gravity_z/9.81"))
     k = ij(load_case(case_file(cmds)))
     assert (k[:, 0].min(), k[:, 0].max()) == (1, 3) and (k[:, 2].min(), k[:, 2].max()) == (10, 20)
+
+
+def test_default_draw_mode_is_solid(case_file):
+    # GenCase draws in solid mode until a <setdrawmode> (probe family default), also inside a
+    # named list: an 11 x 11 box keeps its 9 x 9 inside
+    cmds = '<setmkfluid mk="0" />' + box("solid", (0, -1, 0), (1, 2, 1))
+    assert load_case(case_file(cmds, drawmode=None)).np == 81
+    lists = '<list name="L">' + cmds + '</list>'
+    assert load_case(case_file('<runlist name="L" />', lists=lists, drawmode=None)).np == 81
+    assert load_case(case_file('<runlist name="L" />', lists=lists)).np == 121
+
+
+#: the cells of the diagonal from (xmin, ymax) to (xmax, ymin) of a 10 x 8 dp face, from its
+#: (xmin, ymin) corner (GenCase: probe case drawmode_box-wire_3d_dp0.01, the same box in dp)
+DIAGONAL_10x8 = {(1, 7), (2, 6), (2, 7), (3, 5), (3, 6), (4, 5), (5, 4), (6, 3), (7, 2), (7, 3), (8, 1), (8, 2), (9, 1)}
+
+
+def test_wire_box_has_the_diagonals_of_its_bottom_and_top(case_file):
+    cmds = '<setdrawmode mode="wire" /><setmkfluid mk="0" />' + box("solid", (0, 0, 0), (1, 0.8, 0.6))
+    c = load_case(case_file(cmds, pmin=(-0.5, -0.5, -0.5), pmax=(1.7, 1.7, 1.7)))
+    k = ij(c) - 5
+    assert c.np == 92 + 2 * len(DIAGONAL_10x8)          # the 12 edges of 11 x 9 x 7 points + 2 diagonals
+    for z in (0, 6):
+        face = {(i, j) for i, j, kk in k if kk == z and 0 < i < 10 and 0 < j < 8}
+        assert face == DIAGONAL_10x8
+    assert not any(0 < kk < 6 and 0 < i < 10 for i, j, kk in k)     # no diagonal on the sides
+
+
+def test_solid_3d_box_keeps_its_diagonal_plane(case_file):
+    # GenCase (probe drawmode_box-solid_3d): the inside of the box and, through its inside layers
+    # of z, the cells of the diagonal plane, which reach the outer layer at (xmin, ymax), (xmax, ymin)
+    cmds = '<setdrawmode mode="solid" /><setmkfluid mk="0" />' + box("solid", (0, 0, 0), (1, 0.8, 0.6))
+    c = load_case(case_file(cmds, pmin=(-0.5, -0.5, -0.5), pmax=(1.7, 1.7, 1.7)))
+    k = ij(c) - 5
+    assert c.np == 9 * 7 * 5 + 2 * 5
+    outer = {tuple(x) for x in k if x[0] in (0, 10) or x[1] in (0, 8)}
+    assert outer == {(0, 8, z) for z in range(1, 6)} | {(10, 0, z) for z in range(1, 6)}
