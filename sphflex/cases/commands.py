@@ -26,6 +26,9 @@ SHAPE_ONLY = {
 }
 
 
+#: variables sphflex defines that GenCase does not (a case may define its own of that name)
+SPHFLEX_ONLY_VARIABLES = {"Gamma"}
+
 #: GenCase's draw mode without any <setdrawmode> (probe family ``default``), also inside named
 #: <list>s and after <resetdraw>
 DEFAULT_DRAW_MODE = "solid"
@@ -117,13 +120,25 @@ class Drawer:
         return {n[4:] for n in dir(cls) if n.startswith("cmd_")} | set(SHAPE_ONLY)
 
     # -- variables -------------------------------------------------------------------------
-    def _setvars(self, el, must_exist=False):
+    def _setvars(self, el, must_exist=False, constant=False):
+        """``<newvar>`` / ``<newvarcte>`` (``constant``) define variables, ``<setvar>``
+        (``must_exist``) changes them. As GenCase (exploration cases of the h-mode notes, probe
+        ``newvar_redefine``): a variable is defined once ("The variable 'W' already exists"), and
+        ``<setvar>`` cannot change a ``<newvarcte>`` one or GenCase's own ("... is constant")."""
         r = self.r
         for name, raw in el.attrib.items():
             if name.startswith("_") or name in ("comment", "units_comment"):
                 continue
             if must_exist and name not in r.variables:
                 raise r.error(el, f"variable {name!r} is not defined (use <newvar> first)")
+            if must_exist and name in r.constant_names:
+                raise r.error(el, f"variable {name!r} is constant (defined by <newvarcte> or by GenCase "
+                                  "itself): <setvar> cannot change it")
+            if not must_exist and name in r.variables and name not in SPHFLEX_ONLY_VARIABLES:
+                raise r.error(el, f"variable {name!r} is already defined (GenCase refuses to define a variable "
+                                  "twice; change a <newvar> one with <setvar>)")
+            if constant:
+                r.constant_names.add(name)
             if name in self.overrides:
                 r.variables[name] = self.overrides[name]
                 continue
@@ -133,7 +148,7 @@ class Drawer:
             r.variables[name] = r.expr(el, text, f"variable {name!r}")
 
     def cmd_newvarcte(self, el):
-        self._setvars(el)
+        self._setvars(el, constant=True)
 
     def cmd_newvar(self, el):
         self._setvars(el)

@@ -309,6 +309,7 @@ def _read_constants(r: Reader, el):
             raise r.error(seen[tag], f"<{tag}> must not be negative, got {c[tag]:g}")
     r.variables.update({"Gravity_x": c["gravity"][0], "Gravity_y": c["gravity"][1],
                         "Gravity_z": c["gravity"][2], "Rhop0": c["rhop0"], "Gamma": c["gamma"]})
+    r.constant_names |= {"Gravity_x", "Gravity_y", "Gravity_z", "Rhop0"}
     return c
 
 
@@ -373,6 +374,8 @@ def _builtin_variables(r: Reader, cst, d: Definition):
             ("MassBound", cst["massbound"] if cst["massbound"] is not None else cst["rhop0"] * dp ** dim),
             ("MassFluid", cst["massfluid"] if cst["massfluid"] is not None else cst["rhop0"] * dp ** dim)):
         r.variables.setdefault(name, value)
+    r.constant_names |= {"Dp", "H", "MassBound", "MassFluid", "Data2D", "Data2DPosy",
+                         *(f"Pos{m}_{a}" for m in ("Min", "Max") for a in "xyz")}
 
 
 #: lattice points of pointmin..pointmax a case may span (drawn points are limited separately, by memory)

@@ -49,6 +49,8 @@ class Reader:
     def __init__(self, path: str, variables: dict | None = None):
         self.path = path
         self.variables = {} if variables is None else variables
+        #: names that <setvar> may not change: <newvarcte> ones and GenCase's own (Dp, H, ...)
+        self.constant_names = set()
 
     # -- locations -------------------------------------------------------------------------
     def where(self, el) -> Where:

@@ -324,6 +324,12 @@ KNOWN_MISMATCHES = {
         "sphflex refuses <redrawbox>; GenCase draws it",
     "refused_redrawbox_2d_dp0.0137":
         "sphflex refuses <redrawbox>; GenCase draws it",
+    "state_resetdraw-mk_2d_dp0.008":
+        "a draw with no mk after resetdraw: GenCase draws nothing, sphflex refuses the case (nothing to draw with)",
+    "state_resetdraw-mk_2d_dp0.01":
+        "a draw with no mk after resetdraw: GenCase draws nothing, sphflex refuses the case (nothing to draw with)",
+    "state_resetdraw-mk_2d_dp0.0137":
+        "a draw with no mk after resetdraw: GenCase draws nothing, sphflex refuses the case (nothing to draw with)",
 }
 
 

@@ -412,6 +412,15 @@ def fam_drawmode():
             for mode in ("face", "solid", "wire"):
                 yield name_of("drawmode", f"box-{mode}", dim, dp), dim, dp, case_xml(
                     f'<setdrawmode mode="{mode}" />\n<setmkbound mk="0" />\n' + box("solid", p, s), dim=dim, dp=dp)
+        # GenCase's box triangles: a long low box (the diagonal runs near its long sides), and a
+        # box one cell across in x (no diagonal plane in solid mode)
+        for mode in ("solid", "wire"):
+            yield name_of("drawmode", f"box-long-{mode}", 3, dp), 3, dp, case_xml(
+                f'<setdrawmode mode="{mode}" />\n<setmkbound mk="0" />\n'
+                + box("solid", (0.0021, 0.0033, 0), (0.16, 0.04, 0.05)), dim=3, dp=dp)
+        yield name_of("drawmode", "box-thin-solid", 3, dp), 3, dp, case_xml(
+            '<setdrawmode mode="solid" />\n<setmkbound mk="0" />\n'
+            + box("solid", (0.02, 0, 0), (0.002, 0.08, 0.06)), dim=3, dp=dp)
 
 
 def fam_redraw():
@@ -464,6 +473,14 @@ def fam_newvar():
             '<newvar W="L*0.5" />\n<setmkbound mk="0" />\n'
             + box("all", (0, -1, 0), ("#W", 2, "#H")), dim=2, dp=dp,
             predefinition='<newvarcte L="0.2" H="0.15" />')
+        # GenCase's own variables after <definition>, no user variable of the same name
+        yield name_of("newvar", "builtin-mass", 2, dp), 2, dp, case_xml(
+            '<setmkbound mk="0" />\n'
+            + box("all", (0, -1, 0), ("#MassBound*2+Data2D*0.01", 2, "#MassFluid+H*3+Data2DPosy")), dim=2, dp=dp)
+        # a variable defined twice: GenCase refuses the case ("The variable 'W' already exists")
+        yield name_of("newvar", "redefine", 2, dp), 2, dp, case_xml(
+            '<newvar W="0.1" />\n<newvar W="0.2" />\n<setmkbound mk="0" />\n'
+            + box("all", (0, -1, 0), ("#W", 2, 0.1)), dim=2, dp=dp)
         yield name_of("newvar", "dp-expr", 2, dp), 2, dp, case_xml(
             '<newvar n="7" />\n<setvar n="n+3" />\n<setmkbound mk="0" />\n'
             + box("bottom | left | right", ("#2*Dp", -1, "#Dp/2"), ("#n*Dp+0.001", 2, "#sqrt(2)*0.1")), dim=2, dp=dp)
@@ -516,6 +533,14 @@ def fam_state():
         yield name_of("state", "resetdraw", 2, dp), 2, dp, case_xml(
             '<setdrawmode mode="face" />\n<resetdraw />\n<setmkbound mk="0" />\n' + box("solid", *BOX2),
             dim=2, dp=dp)
+        # <resetdraw /> also resets the matrix and forgets the mk
+        yield name_of("state", "resetdraw-matrix", 2, dp), 2, dp, case_xml(
+            '<move x="0.05" y="0" z="0.05" />\n<resetdraw />\n'
+            '<setdrawmode mode="full" />\n<setmkbound mk="0" />\n' + box("solid", *BOX2) + "\n"
+            + fluid_block(2, dp, PMIN[2]), dim=2, dp=dp, fluid=False)
+        yield name_of("state", "resetdraw-mk", 2, dp), 2, dp, case_xml(
+            '<setmkbound mk="0" />\n<resetdraw />\n' + box("solid", *BOX2) + "\n" + fluid_block(2, dp, PMIN[2]),
+            dim=2, dp=dp, fluid=False)
 
 
 def fam_constants():
@@ -591,6 +616,10 @@ def fam_default():
         for (dim, v), cmd in cases.items():
             yield name_of("default", v, dim, dp), dim, dp, case_xml(
                 '<setmkbound mk="0" />\n' + cmd, dim=dim, dp=dp, drawmode=None)
+        # the default holds inside a named <list> too
+        lists = '<list name="shapes">\n    <setmkbound mk="0" />\n    ' + box("solid", *BOX2).replace("\n", "\n    ") + "\n</list>"
+        yield name_of("default", "list-box-solid", 2, dp), 2, dp, case_xml(
+            '<runlist name="shapes" />', dim=2, dp=dp, drawmode=None, lists=lists)
 
 
 FAMILIES = (fam_default, fam_box, fam_boxoff, fam_layers, fam_sphere, fam_cylinder, fam_fill, fam_matrix, fam_drawmode,
