@@ -39,8 +39,8 @@ class _State:
         self.reset_draw()
 
     def reset_draw(self):
-        """The state GenCase starts with, which <resetdraw> restores (probe ``state_resetdraw``
-        and the exploration cases of notes/mode.md): draw mode ``solid``, points drawn, no free
+        """The state GenCase starts with, which <resetdraw> restores (probes ``state_resetdraw``,
+        ``state_resetdraw-matrix``, ``state_resetdraw-mk``: docs/gencase-probes.md): draw mode ``solid``, points drawn, no free
         drawing, no mk, the identity matrix and no saved matrices."""
         self.mode = DEFAULT_DRAW_MODE
         self.draw_points = True
@@ -122,8 +122,8 @@ class Drawer:
     # -- variables -------------------------------------------------------------------------
     def _setvars(self, el, must_exist=False, constant=False):
         """``<newvar>`` / ``<newvarcte>`` (``constant``) define variables, ``<setvar>``
-        (``must_exist``) changes them. As GenCase (exploration cases of the h-mode notes, probe
-        ``newvar_redefine``): a variable is defined once ("The variable 'W' already exists"), and
+        (``must_exist``) changes them. As GenCase (probe
+        ``newvar_redefine`` and the variable cases of docs/gencase-probes.md): a variable is defined once ("The variable 'W' already exists"), and
         ``<setvar>`` cannot change a ``<newvarcte>`` one or GenCase's own ("... is constant")."""
         r = self.r
         for name, raw in el.attrib.items():

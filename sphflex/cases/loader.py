@@ -362,7 +362,7 @@ def _smoothing_length(cst, dim, dp):
 def _builtin_variables(r: Reader, cst, d: Definition):
     """The variables GenCase defines once ``<definition>`` is read: ``Dp``, ``PosMin_*``,
     ``PosMax_*`` (set by :func:`_read_definition`), ``H`` (h), ``MassBound``, ``MassFluid``,
-    ``Data2D`` (1 in 2-D) and ``Data2DPosy`` (measured: exploration cases of the h-mode notes).
+    ``Data2D`` (1 in 2-D) and ``Data2DPosy`` (measured: probe newvar_builtin-mass, docs/gencase-probes.md).
     GenCase's replace a ``<predefinition>`` variable of the same name (probe ``newvar_builtin-H``);
     sphflex keeps the user's value of ``H``, ``MassBound``, ``MassFluid``, ``Data2D*`` **(choice,
     not GenCase's rule)**: ``cases/hydrostatic_plate*.xml`` name their water depth ``H``."""

@@ -54,7 +54,7 @@ def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=Fals
                 out.append(_block(lat, [x + 1 for x in lo], [x - 1 for x in hi]))
                 # GenCase also keeps the cells of its triangulation's inner face (the diagonal
                 # plane) through the inside layers of z: box_diagonal_cells; not when the box is
-                # one cell across in x or y (exploration cases t2_w1, t3_x1, t3_y1, rndb40)
+                # one cell across in x or y (probe drawmode_box-thin-solid_3d)
                 if hi[0] > lo[0] and hi[1] > lo[1]:
                     out.append(box_diagonal_cells(lat, lo, hi, range(lo[2] + 1, hi[2])))
             else:
@@ -106,7 +106,7 @@ def box_edges(lat: Lattice, pmin, pmax):
 #: point lies at most BOX_DIAGONAL_REACH dp from that line (in lattice indices). Measured on the
 #: probe cases drawmode_box-wire (the diagonals of wire mode, 2-D and 3-D), drawmode_box-solid_3d
 #: and default_box-solid_3d (solid mode keeps the diagonal plane through the inside layers of z) and
-#: on 80 exploration boxes (notes of the h-mode branch): every cell at 0.6 dp is taken (a diagonal
+#: on 200 exploration boxes (docs/gencase-probes.md): every cell at 0.6 dp is taken (a diagonal
 #: with normal (3, 4)), none at 0.6054 or more, so values in [0.6, 0.6054) fit.
 BOX_DIAGONAL_REACH = 0.6
 

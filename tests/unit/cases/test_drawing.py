@@ -190,7 +190,7 @@ def test_matrix_move_and_rotate(case_file):
 
 
 def test_inactive_points_then_reset(case_file):
-    # GenCase's <resetdraw> (probe state_resetdraw, notes of the h-mode branch) restores its starting
+    # GenCase's <resetdraw> (probes state_resetdraw, state_resetdraw-matrix, state_resetdraw-mk) restores its starting
     # state: points drawn again, draw mode solid (a 6 x 6 box keeps its 4 x 4 inside), no mk
     lists = '<list name="Shapes"><setactive drawpoints="0" />' + box("solid", (0, -1, 0), (1, 2, 1)) + '<resetdraw /></list>'
     cmds = '<setmkfluid mk="0" /><runlist name="Shapes" /><setmkfluid mk="0" />' + box("solid", (0, -1, 0), (0.5, 2, 0.5))
@@ -202,7 +202,7 @@ def test_inactive_points_then_reset(case_file):
 
 
 def test_resetdraw_erases_the_points_and_the_matrix(case_file):
-    # GenCase (exploration cases r_erase, r_matrix2, r_stack of the h-mode notes): the points drawn
+    # GenCase (probes state_resetdraw, state_resetdraw-matrix): the points drawn
     # before <resetdraw> are gone, and the matrix (saved ones too) is the identity again
     cmds = ('<setmkbound mk="1" />' + box("solid", (1, -1, 1), (0.5, 2, 0.5))
             + '<move x="0.5" y="0" z="0.5" /><matrixsave /><resetdraw /><setdrawmode mode="full" />'
