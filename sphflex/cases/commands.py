@@ -11,7 +11,7 @@ import math
 import numpy as np
 
 from . import shapes
-from .lattice import Canvas, DrawError, Lattice, cell_of, check_count
+from .lattice import FREE_CONFLICT, Canvas, DrawError, Lattice, cell_of, check_count
 
 DRAW_MODES = ("full", "solid", "face", "wire")
 FILL_MODES = ("void", "border", "fluid", "bound")
@@ -267,7 +267,10 @@ class Drawer:
         for part in raw.split(","):
             p = part.strip()
             if p.endswith("*"):
-                raise self.r.error(lay, f"layer value {p!r}: the '*' form is not supported; give plain offsets in dp")
+                # 'v*': GenCase draws the same points as for 'v' (boxes of every fill and draw
+                # mode, spheres, cylinders, extrusions: probe cases refused_layers-star and the
+                # exploration of notes/cmds.md); the mark only concerns its shape output
+                p = p[:-1].strip()
             vals.append(self.r.value(lay, p, "layer offset"))
         return tuple(vals)
 
@@ -642,3 +645,130 @@ class Drawer:
             grown = ndimage.binary_dilation(region, structure=structure)
             region |= grown & (lab >= 0)
         self._emit(el, sub[region.ravel()])
+
+    # -- points ----------------------------------------------------------------------------
+    def cmd_drawpoint(self, el):
+        r = self.r
+        r.children(el, set())
+        self._draw_points(el, np.array([r.xyz(el, required=True)], float))
+
+    def cmd_drawpoints(self, el):
+        r = self.r
+        r.check_attrs(el)
+        r.children(el, {"point"})
+        self._draw_points(el, self._points(el, 2))      # GenCase: "Point number less than 2"
+
+    def _draw_points(self, el, pts):
+        """Single points: on the lattice point whose cell holds each (free drawing: as given)."""
+        pts = self.tf(pts)
+        if self.st.free_draw:
+            self._emit(el, free=shapes.points_free(self.lat, pts))
+        else:
+            self._emit(el, shapes.points_lattice(self.lat, pts))
+
+    # -- ellipsoids ------------------------------------------------------------------------
+    def cmd_drawellipsoid(self, el):
+        r = self.r
+        r.check_attrs(el, ("radius", "objname"))
+        r.children(el, {"point"})
+        radius = r.num(el, "radius", required=True)
+        if radius <= 0:
+            raise r.error(el, "radius must be positive")
+        raw = self._points(el, 2)
+        if len(raw) != 2:
+            raise r.error(el, "an ellipsoid takes exactly two <point> elements (its foci)")
+        if np.array_equal(raw[0], raw[1]):
+            raise r.error(el, "the two points (foci) of the ellipsoid coincide")
+        if self.st.free_draw:
+            raise r.error(el, "free drawing (setfrdrawmode) is not supported for <drawellipsoid> (nor by GenCase)")
+        f1, f2 = self.tf(raw)          # the radius is not scaled (GenCase: probe exploration)
+        dp = self.lat.dp
+        reach = max(radius, (math.floor(radius / dp + 0.5) + shapes.ELLIPSOID_REACH) * dp) + dp
+        self._outside(el, np.minimum(f1, f2) - reach, np.maximum(f1, f2) + reach)
+        mode = self.st.mode
+        if mode == "wire":             # GenCase draws no point of an ellipsoid in wire mode
+            cells = np.empty(0, dtype=np.int64)
+        else:
+            cells = shapes.ellipsoid_lattice(self.lat, f1, f2, radius, mode)
+        self._emit(el, cells)
+
+    # -- redrawing -------------------------------------------------------------------------
+    def _redraw_target(self, el):
+        """The label whose points a redraw changes (``mkfluid`` / ``mkbound``), or None."""
+        r = self.r
+        given = [k for k in ("mkfluid", "mkbound") if el.get(k) is not None]
+        if len(given) > 1:
+            # GenCase v5.0 then redraws the mkbound points only; sphflex asks for one
+            raise r.error(el, "give one of 'mkfluid' or 'mkbound', not both")
+        if not given:
+            return None
+        key = given[0]
+        kind = key[2:]
+        count = self.mkc["fluidcount"] if kind == "fluid" else self.mkc["boundcount"]
+        mk = r.int_(el, key, required=True)
+        if not 0 <= mk < count:
+            raise r.error(el, f"{key}={mk} is outside 0..{count - 1} set by <mkconfig {kind}count=\"{count}\">")
+        return mk + (self.mkc["mkfluidfirst"] if kind == "fluid" else self.mkc["mkboundfirst"])
+
+    def _free_owned(self, free_pos):
+        """Lattice cells that free points hold (closer than FREE_CONFLICT dp): GenCase keeps a free
+        point's mk on them, so a redraw of that mk turns them into lattice points (measured)."""
+        lat = self.lat
+        if not len(free_pos):
+            return np.empty(0, dtype=np.int64)
+        base = cell_of(lat.coord(free_pos))
+        offs = np.array([(i, j, k) for i in (-1, 0, 1) for j in (-1, 0, 1) for k in (-1, 0, 1)
+                         if lat.dim == 3 or j == 0], dtype=np.int64)
+        cand = (base[:, None, :] + offs[None, :, :]).reshape(-1, 3)
+        src = np.repeat(np.arange(len(free_pos)), len(offs))
+        ok = lat.inside(cand)
+        cand, src = cand[ok], src[ok]
+        d = np.linalg.norm(lat.pmin + cand * lat.dp - free_pos[src], axis=1)
+        return np.unique(lat.linear(cand[d < FREE_CONFLICT * lat.dp]))
+
+    def _redraw(self, el, lo, hi, unfiltered):
+        """Give the current mk to the points of the cells ``lo..hi`` (inclusive lattice indices)
+        that hold the target mk; without a target, ``unfiltered`` says which: "all" or "void"."""
+        lat, cv = self.lat, self.canvas
+        lo = np.maximum(np.asarray(lo, np.int64), 0)
+        hi = np.minimum(np.asarray(hi, np.int64), lat.n - 1)
+        if np.any(hi < lo):
+            self._emit(el, np.empty(0, dtype=np.int64))
+            return
+        target = self._redraw_target(el)
+
+        def within(cells):
+            ijk = lat.unlinear(cells)
+            return cells[np.all((ijk >= lo) & (ijk <= hi), axis=1)]
+
+        if target is None:
+            cells = lat.block_cells(lo, hi)
+            if unfiltered == "void":
+                taken = np.union1d(cv.cells, self._free_owned(cv.free_pos))
+                cells = cells[~np.isin(cells, taken)]
+        else:
+            cells = np.union1d(cv.cells[cv.labels == target],
+                               self._free_owned(cv.free_pos[cv.free_lab == target]))
+            cells = within(cells)
+        self._emit(el, cells)
+
+    def cmd_redraw(self, el):
+        """``<redraw mkfluid|mkbound="k" />``: the points of that mk take the current mk; with
+        neither, every point of the domain, empty ones included (measured)."""
+        self.r.check_attrs(el, ("mkfluid", "mkbound"))
+        self.r.children(el, set())
+        self._redraw(el, np.zeros(3, np.int64), self.lat.n - 1, "all")
+
+    def cmd_redrawbox(self, el):
+        """``<redrawbox>``: as <redraw> within a box, on the points of the box rule less its outer
+        layer (cells ``cell_of(point) + 1 .. cell_of(point + size) - 1`` on each axis, no swap for
+        negative sizes); with neither mk filter, only its empty points (measured)."""
+        r = self.r
+        r.check_attrs(el, ("mkfluid", "mkbound"))
+        p0, p1 = self._box_geometry(el, {"point", "size", "endpoint"})
+        if not self.aligned():
+            raise r.error(el, "<redrawbox> under a rotation is not supported")
+        a, b = self.tf([p0, p1])
+        lo = cell_of(self.lat.coord(a)) + 1
+        hi = cell_of(self.lat.coord(b)) - 1
+        self._redraw(el, lo, hi, "void")

@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from .lattice import EPS, Lattice, cell_of, check_count
+from .lattice import EPS, DrawError, Lattice, cell_of, check_count
 
 FACES = ("bottom", "top", "left", "right", "front", "back")
 # face -> (axis, side) with side 0 = the lower limit, 1 = the upper limit
@@ -455,3 +455,92 @@ def _dist_polygon(q, poly):
         p = a + t[:, None] * ab if np.ndim(t) else a
         d = np.minimum(d, np.linalg.norm(q - p, axis=1))
     return d
+
+
+#: GenCase's ellipsoid (``drawellipsoid``): the two points are its foci and ``radius`` the sum of
+#: the distances from a point of its surface to them (so its semi-axis along the foci is
+#: radius/2). Drawn about the foci moved to their nearest lattice points (halves up; in 2-D the
+#: y coordinate too, on the lattice of pitch dp through pointmin), with S the sum of the distances
+#: from a lattice point to them and R the radius rounded to whole dp (halves up), in dp: full
+#: mode, S < R + ELLIPSOID_REACH (values in (0.595, 0.601) fit); face mode,
+#: R - ELLIPSOID_INNER < S < R + ELLIPSOID_REACH (inner values in (0.597, 0.606) fit); solid mode,
+#: S <= r with the exact radius r, in metres (GenCase's float-noise ties at S = r are reproduced
+#: with positions pointmin + k dp and Euclidean norms in double precision). Measured on the
+#: ``refused_drawellipsoid_3d`` probe cases and 40 exploration cases (notes/cmds.md).
+ELLIPSOID_REACH = 0.6
+ELLIPSOID_INNER = 0.6
+
+
+def ellipsoid_lattice(lat: Lattice, f1, f2, radius: float, mode="full"):
+    """GenCase's ellipsoid of foci ``f1``, ``f2`` whose points sum ``radius`` of distance to them,
+    in draw mode ``mode`` (``full``, ``face`` or ``solid``): see :data:`ELLIPSOID_REACH`."""
+    dp = lat.dp
+    span = radius / dp + 5.0
+    check_count(span ** lat.dim if span < 1e100 else math.inf, "the ellipsoid")
+    # the foci on the nearest lattice points (an unbounded lattice: in 2-D also along y)
+    g1 = lat.pmin + cell_of(lat.coord(f1)) * dp
+    g2 = lat.pmin + cell_of(lat.coord(f2)) * dp
+    R = math.floor(radius / dp + 0.5 + EPS)
+    if mode == "solid":
+        inner, outer = None, radius
+    elif mode == "face":
+        inner, outer = (R - ELLIPSOID_INNER) * dp, (R + ELLIPSOID_REACH) * dp
+    else:
+        inner, outer = None, (R + ELLIPSOID_REACH) * dp
+    if np.linalg.norm(g2 - g1) > outer:
+        return _empty()
+    centre = 0.5 * (g1 + g2)
+    half = 0.5 * outer          # no point of the ellipsoid is further than this from its centre
+
+    def keep(pos):
+        s = np.linalg.norm(pos - g1, axis=1) + np.linalg.norm(pos - g2, axis=1)
+        m = s <= outer if mode == "solid" else s < outer
+        if inner is not None:
+            m &= s > inner
+        return m
+
+    return _chunked(lat, centre - half, centre + half, keep)
+
+
+def points_lattice(lat: Lattice, pts):
+    """GenCase's ``drawpoint`` / ``drawpoints``: each point takes the lattice point whose cell holds
+    it (halves up); points outside the domain are left out, and in 2-D those a half dp or more off
+    the case plane (strictly within: y = +-dp/2 is left out, measured)."""
+    pts = np.asarray(pts, float).reshape(-1, 3)
+    if lat.dim == 2:
+        pts = pts[np.abs(pts[:, 1] - lat.pmin[1]) < 0.5 * lat.dp]
+    ijk = cell_of(lat.coord(pts))
+    if lat.dim == 2:
+        ijk[:, 1] = 0
+    ijk = ijk[lat.inside(ijk)]
+    return np.unique(lat.linear(ijk))
+
+
+#: free-drawn points (``drawpoints`` under ``setfrdrawmode auto="true"``) are kept from pointmin
+#: (inclusive) up to between 0.71 and 0.75 dp beyond the last lattice point (measured at dp
+#: 0.01, 0.008, 0.0137); sphflex keeps them up to FREE_POINT_KEEP dp beyond it, leaves out those
+#: beyond FREE_POINT_DROP dp, and refuses the band between, whose rule was not found
+FREE_POINT_KEEP = 0.7
+FREE_POINT_DROP = 0.8
+#: in 2-D a free-drawn point within this many dp of the case plane is put on it, others are left out
+FREE_POINT_PLANE = 0.1
+
+
+def points_free(lat: Lattice, pts):
+    """Positions GenCase keeps of free-drawn points (see :data:`FREE_POINT_KEEP`); duplicates stay."""
+    pts = np.asarray(pts, float).reshape(-1, 3).copy()
+    if lat.dim == 2:
+        pts = pts[np.abs(pts[:, 1] - lat.pmin[1]) <= FREE_POINT_PLANE * lat.dp * (1 + EPS)]
+        pts[:, 1] = lat.pmin[1]
+    k = lat.coord(pts)
+    last = lat.n - 1
+    axes = [0, 2] if lat.dim == 2 else [0, 1, 2]
+    keep = np.all(pts[:, axes] >= lat.pmin[axes], axis=1) & np.all(k[:, axes] <= last[axes] + FREE_POINT_KEEP, axis=1)
+    drop = np.any(pts[:, axes] < lat.pmin[axes], axis=1) | np.any(k[:, axes] > last[axes] + FREE_POINT_DROP, axis=1)
+    unsure = ~keep & ~drop
+    if unsure.any():
+        p = pts[unsure][0]
+        raise DrawError(f"the free point {tuple(float(x) for x in p)} lies between {FREE_POINT_KEEP} and "
+                        f"{FREE_POINT_DROP} dp beyond the last lattice point, where GenCase's rule for keeping "
+                        "free points was not measured; move it inside the domain or beyond pointmax")
+    return pts[keep]

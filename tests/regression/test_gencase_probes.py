@@ -330,24 +330,12 @@ KNOWN_MISMATCHES = {
         "sphflex refuses <drawbeach>; GenCase draws it",
     "refused_drawbeach_2d_dp0.0137":
         "sphflex refuses <drawbeach>; GenCase draws it",
-    "refused_drawellipsoid_3d_dp0.008":
-        "sphflex refuses <drawellipsoid>; GenCase draws it",
-    "refused_drawellipsoid_3d_dp0.01":
-        "sphflex refuses <drawellipsoid>; GenCase draws it",
-    "refused_drawellipsoid_3d_dp0.0137":
-        "sphflex refuses <drawellipsoid>; GenCase draws it",
     "refused_drawline_2d_dp0.008":
         "sphflex refuses <drawline>; GenCase draws it",
     "refused_drawline_2d_dp0.01":
         "sphflex refuses <drawline>; GenCase draws it",
     "refused_drawline_2d_dp0.0137":
         "sphflex refuses <drawline>; GenCase draws it",
-    "refused_drawpoints_2d_dp0.008":
-        "sphflex refuses <drawpoints>; GenCase draws it",
-    "refused_drawpoints_2d_dp0.01":
-        "sphflex refuses <drawpoints>; GenCase draws it",
-    "refused_drawpoints_2d_dp0.0137":
-        "sphflex refuses <drawpoints>; GenCase draws it",
     "refused_drawprism_2d_dp0.008":
         "sphflex refuses <drawprism>; GenCase draws it",
     "refused_drawprism_2d_dp0.01":
@@ -372,24 +360,6 @@ KNOWN_MISMATCHES = {
         "sphflex refuses <drawtriangle>; GenCase draws it",
     "refused_drawtriangle_2d_dp0.0137":
         "sphflex refuses <drawtriangle>; GenCase draws it",
-    "refused_layers-star_2d_dp0.008":
-        "sphflex refuses layer values with '*'",
-    "refused_layers-star_2d_dp0.01":
-        "sphflex refuses layer values with '*'",
-    "refused_layers-star_2d_dp0.0137":
-        "sphflex refuses layer values with '*'",
-    "refused_redraw_2d_dp0.008":
-        "sphflex refuses <redraw>; GenCase draws it",
-    "refused_redraw_2d_dp0.01":
-        "sphflex refuses <redraw>; GenCase draws it",
-    "refused_redraw_2d_dp0.0137":
-        "sphflex refuses <redraw>; GenCase draws it",
-    "refused_redrawbox_2d_dp0.008":
-        "sphflex refuses <redrawbox>; GenCase draws it",
-    "refused_redrawbox_2d_dp0.01":
-        "sphflex refuses <redrawbox>; GenCase draws it",
-    "refused_redrawbox_2d_dp0.0137":
-        "sphflex refuses <redrawbox>; GenCase draws it",
     "state_resetdraw_2d_dp0.008":
         "resetdraw erases the points drawn before, restores the solid default: missing 0, extra 102, wrong 0, constants",
     "state_resetdraw_2d_dp0.01":
