@@ -367,13 +367,26 @@ class Drawer:
             if mode == "wire":
                 cells = shapes.box_edges(self.lat, lo, hi)
             else:
+                size = self._layer_size(el, layers)
                 cells = shapes.box_aligned(self.lat, lo, hi, sorted(faces), solid,
-                                           interior_only=(mode == "solid" and solid), layers=layers)
+                                           interior_only=(mode == "solid" and solid), layers=layers, size=size)
                 if solid and faces:
-                    cells = np.union1d(cells, shapes.box_aligned(self.lat, lo, hi, sorted(faces), False, layers=layers))
+                    cells = np.union1d(cells, shapes.box_aligned(self.lat, lo, hi, sorted(faces), False,
+                                                                 layers=layers, size=size))
         else:
             cells = self._box_rotated(el, p0, p1, solid, faces, layers)
         self._emit(el, cells, box=box)
+
+    def _layer_size(self, el, layers):
+        """The ``<size>`` of a layered box as written, when the matrix only translates (GenCase
+        grows a layer from the point and the size: :func:`shapes._layer_limits`); else None."""
+        if layers == (0.0,) or not np.array_equal(self.st.matrix[:3, :3], np.eye(3)):
+            return None
+        el_size = self.r.child(el, "size")
+        if el_size is None:
+            return None
+        size = np.array(self.r.xyz(el_size, required=True))
+        return size if np.all(size >= 0) else None
 
     def _box_rotated(self, el, p0, p1, solid, faces, layers):
         if self.st.mode in ("wire", "solid"):

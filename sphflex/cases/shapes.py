@@ -30,7 +30,7 @@ def _empty():
     return np.empty(0, dtype=np.int64)
 
 
-def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=False, layers=(0.0,)):
+def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=False, layers=(0.0,), size=None):
     """Cells of an axis-aligned box ``[pmin, pmax]``.
 
     ``solid``: all cells of the box (grown by each layer offset); otherwise, for every layer,
@@ -38,16 +38,19 @@ def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=Fals
     face (GenCase: the layers of two faces meet at their corner; probe family ``layers`` of
     docs/gencase-probes.md).
     ``interior_only``: the solid box without its outer cell layer (draw mode ``solid``).
+    ``size``: the box's size as the case gives it (``pmax - pmin`` when None): a layer's upper
+    faces are computed from it as GenCase does (:func:`_layer_limits`).
     """
     pmin = np.asarray(pmin, float)
     pmax = np.asarray(pmax, float)
+    size = pmax - pmin if size is None else np.asarray(size, float)
     out = []
     for v in layers:
-        off = v * lat.dp
+        glo, ghi = _layer_limits(pmin, pmax, size, v, lat.dp)
         if solid:
             lo, hi = [], []
             for a in range(3):
-                l_, h_ = _range(lat, pmin[a] - off, pmax[a] + off, a)
+                l_, h_ = _range(lat, glo[a], ghi[a], a)
                 if interior_only:
                     l_, h_ = l_ + 1, h_ - 1
                 lo.append(l_)
@@ -60,9 +63,9 @@ def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=Fals
         for face in faces:
             axis, side = FACE_AXIS[face]
             if side:
-                gmax[axis] = pmax[axis] + off
+                gmax[axis] = ghi[axis]
             else:
-                gmin[axis] = pmin[axis] - off
+                gmin[axis] = glo[axis]
         for face in faces:
             axis, side = FACE_AXIS[face]
             lo, hi = [], []
@@ -76,6 +79,19 @@ def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=Fals
                 hi.append(h_)
             out.append(_block(lat, lo, hi))
     return _union(out)
+
+
+def _layer_limits(pmin, pmax, size, v: float, dp: float):
+    """The limits of a box grown by the layer offset ``v * dp``, in GenCase's arithmetic: the
+    point moves by ``-v dp`` and the size grows by ``2 v dp``, the upper limit being their sum
+    in double precision. This decides its half-dp ties: the 'top' layer vdp 0.5 of the
+    ``layers_top-half_3d_dp0.01`` probe case (0.06 + 0.005 is a tie that GenCase puts on the
+    lower plane) and 123 single-face tie decisions measured (notes/cmds.md), where
+    ``pmax + v dp`` gets 7 wrong. ``v = 0`` keeps ``pmin`` and ``pmax``."""
+    if v == 0:
+        return pmin, pmax
+    lo = pmin - v * dp
+    return lo, lo + (size + 2 * v * dp)
 
 
 def box_edges(lat: Lattice, pmin, pmax):

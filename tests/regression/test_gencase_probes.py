@@ -268,8 +268,6 @@ KNOWN_MISMATCHES = {
     "free_disc_2d_dp0.0137":
         "free drawing: GenCase draws ceil(r/dp) rings spaced r/n apart, sphflex rings at k dp"
         ": missing 63, extra 42, wrong 0",
-    "layers_top-half_3d_dp0.01":
-        "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 0, extra 99, wrong 0",
     "matrix_move-cyl_3d_dp0.01":
         "the sphere / cylinder rounding rule: missing 7, extra 43, wrong 0",
     "matrix_rotate-move-order_2d_dp0.008":

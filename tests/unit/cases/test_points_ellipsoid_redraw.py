@@ -199,3 +199,17 @@ def test_layer_star_form_draws_as_the_plain_value(case_file):
                                                                     layers="1,-1*,2*")))
     np.testing.assert_array_equal(a.particles.pos, b.particles.pos)
     assert a.np > 0
+
+
+def test_layer_half_dp_ties_follow_gencases_arithmetic(case_file):
+    """A layer grows the box's point by -v dp and its size by 2 v dp (GenCase): the top face of
+    size 0.06 grown by 0.5 dp lands on (-0.005 + 0.07 + 0.05) / 0.01 = 11.4999... -> plane 11,
+    where 0.06 + 0.005 would give the tie 11.5 -> 12; the right face (0.1 + 0.005: 15.5) goes up."""
+    kw = dict(dp=0.01, pmin=(-0.05, -0.05, -0.05), pmax=(0.22, 0.22, 0.22))
+    size = (0.1, 0.08, 0.06)
+    top = load_case(case_file(FULL + '<setmkbound mk="0" />' + box("top", (0, 0, 0), size, layers="0.5"), **kw))
+    right = load_case(case_file(FULL + '<setmkbound mk="0" />' + box("right", (0, 0, 0), size, layers="0.5"), **kw))
+    k_top = np.round((top.particles.pos + 0.05) / 0.01).astype(int)
+    k_right = np.round((right.particles.pos + 0.05) / 0.01).astype(int)
+    assert set(k_top[:, 2]) == {11} and top.np == 11 * 9
+    assert set(k_right[:, 0]) == {16} and right.np == 9 * 7
