@@ -577,6 +577,62 @@ def fam_refused():
             yield name_of("refused", v, 3, dp), 3, dp, case_xml('<setmkbound mk="0" />\n' + cmd, dim=3, dp=dp)
 
 
+def ellipsoid(f1, f2, r):
+    return f'<drawellipsoid radius="{num(r)}">\n    {xyz("point", f1)}\n    {xyz("point", f2)}\n</drawellipsoid>'
+
+
+def fam_cmds():
+    """Commands supported since the ``refused`` family measured them: drawellipsoid (foci and the
+    sum of distances), drawpoint(s) (lattice and free), redraw / redrawbox filters, and layer
+    offsets whose faces fall half way between lattice planes (GenCase's arithmetic decides)."""
+    for dp in DPS:
+        e_full = ellipsoid((0.06, 0.06, 0.02), (0.1, 0.06, 0.1), 0.13)
+        e_off = ellipsoid((0.0613, 0.0571, 0.0234), (0.0813, 0.0771, 0.1017), 0.1334)
+        cases3 = {
+            ("ellipsoid", "full"): e_full,
+            ("ellipsoid", "face"): '<setdrawmode mode="face" />\n' + e_full,
+            ("ellipsoid", "solid"): '<setdrawmode mode="solid" />\n' + e_off,
+            ("ellipsoid", "wire"): '<setdrawmode mode="wire" />\n' + e_full,
+            ("ellipsoid", "off"): e_off,
+            ("ellipsoid", "rotate"): '<rotate ang="30" x="0" y="0" z="1" />\n' + e_off,
+            ("points", "lattice"): points_el("drawpoints", [(0.01, 0.02, 0.03), (0.0234, 0.0456, 0.0789),
+                                                            (0.12, 0.11, 0.1), (0.4, 0.1, 0.1)]),
+            ("layers", "tie-top-1.5"): box("top", *BOX3, layers="1.5"),
+            ("layers", "tie-right-minus0.5"): box("right", *BOX3, layers="-0.5"),
+            ("layers", "tie-back-2.5"): box("back", *BOX3, layers="2.5"),
+            ("layers", "tie-all-half"): box("all", *BOX3, layers="0.5,1.5"),
+        }
+        for (fam, v), cmd in cases3.items():
+            yield name_of(fam, v, 3, dp), 3, dp, case_xml('<setmkbound mk="0" />\n' + cmd, dim=3, dp=dp)
+        p, s = BOX2
+        fluid_box = '<setmkfluid mk="3" />\n' + box("solid", (0, -1, 0.17), (0.2, 2, 0.06)) + "\n"
+        rbox = ('<redrawbox{a}>\n    <point x="0.0531" y="-1" z="0.0467" />\n'
+                '    <size x="0.0823" y="2" z="0.1611" />\n</redrawbox>')
+        free = ('<setmkbound mk="7" />\n<setfrdrawmode auto="true" />\n'
+                + points_el("drawpoints", [(0.2534, 0, 0.2511), (0.2034, 0.0004, 0.2011)])
+                + '\n<setfrdrawmode auto="false" />\n')
+        cases2 = {
+            ("ellipsoid", "ellipse"): '<setmkbound mk="0" />\n' + ellipsoid((0.0612, 0.0037, 0.0231),
+                                                                              (0.1834, -0.0021, 0.1523), 0.2112),
+            ("points", "lattice"): '<setmkbound mk="0" />\n' + points_el(
+                "drawpoints", [(0.01, 0, 0.02), (0.05, 0, 0.25), (0.01, 0, 0.02), (0.1234, 0.003, 0.0987),
+                               (0.15, 0.006, 0.15), (-0.2, 0, 0.1)]),
+            ("points", "free"): free,
+            ("redraw", "cmd-none"): '<setmkbound mk="0" />\n' + box("solid", p, s) + '\n<setmkbound mk="1" />\n<redraw />',
+            ("redraw", "cmd-mkfluid"): '<setmkbound mk="0" />\n' + box("solid", p, s) + "\n" + fluid_box
+                                       + '<setmkbound mk="1" />\n<redraw mkfluid="3" />',
+            ("redraw", "cmd-void"): '<setmkbound mk="0" />\n' + box("solid", p, s) + "\n" + fluid_box
+                                    + '<setmkvoid />\n<redraw mkbound="0" />',
+            ("redraw", "box-none"): '<setmkbound mk="0" />\n' + box("solid", p, (0.1, 2, 0.1)) + "\n" + fluid_box
+                                    + '<setmkbound mk="1" />\n' + rbox.format(a=""),
+            ("redraw", "box-mkbound"): '<setmkbound mk="0" />\n' + box("solid", p, s) + "\n" + fluid_box
+                                       + '<setmkbound mk="1" />\n' + rbox.format(a=' mkbound="0"'),
+            ("redraw", "cmd-free"): free + '<setmkbound mk="1" />\n<redraw mkbound="7" />',
+        }
+        for (fam, v), cmd in cases2.items():
+            yield name_of(fam, v, 2, dp), 2, dp, case_xml(cmd, dim=2, dp=dp)
+
+
 def fam_default():
     """No <setdrawmode> at all: GenCase's default draw mode."""
     for dp in DPS:
@@ -595,7 +651,7 @@ def fam_default():
 
 FAMILIES = (fam_default, fam_box, fam_boxoff, fam_layers, fam_sphere, fam_cylinder, fam_fill, fam_matrix, fam_drawmode,
             fam_redraw, fam_mk, fam_newvar, fam_shapeonly, fam_polygon, fam_state, fam_constants, fam_free,
-            fam_refused)
+            fam_refused, fam_cmds)
 
 
 def all_cases():
