@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from .lattice import EPS, DrawError, Lattice, cell_of, check_count
+from .lattice import EPS, FREE_CONFLICT, Lattice, cell_of, check_count
 
 FACES = ("bottom", "top", "left", "right", "front", "back")
 # face -> (axis, side) with side 0 = the lower limit, 1 = the upper limit
@@ -532,31 +532,25 @@ def points_lattice(lat: Lattice, pts):
     return np.unique(lat.linear(ijk))
 
 
-#: free-drawn points (``drawpoints`` under ``setfrdrawmode auto="true"``) are kept from pointmin
-#: (inclusive) up to between 0.71 and 0.75 dp beyond the last lattice point (measured at dp
-#: 0.01, 0.008, 0.0137); sphflex keeps them up to FREE_POINT_KEEP dp beyond it, leaves out those
-#: beyond FREE_POINT_DROP dp, and refuses the band between, whose rule was not found
-FREE_POINT_KEEP = 0.7
-FREE_POINT_DROP = 0.8
 #: in 2-D a free-drawn point within this many dp of the case plane is put on it, others are left out
 FREE_POINT_PLANE = 0.1
 
 
 def points_free(lat: Lattice, pts):
-    """Positions GenCase keeps of free-drawn points (see :data:`FREE_POINT_KEEP`); duplicates stay."""
+    """Positions GenCase keeps of free-drawn points (``drawpoints`` under ``setfrdrawmode
+    auto="true"``); duplicates stay. A point is kept when it is not below pointmin on any axis and
+    either the cell that holds it is in the domain or a lattice point of the domain is closer
+    than FREE_CONFLICT dp (beyond the last lattice point: kept up to 0.75 dp from it on its row,
+    0.71 dp when 0.24 dp off the row, measured); in 2-D see :data:`FREE_POINT_PLANE`."""
     pts = np.asarray(pts, float).reshape(-1, 3).copy()
     if lat.dim == 2:
         pts = pts[np.abs(pts[:, 1] - lat.pmin[1]) <= FREE_POINT_PLANE * lat.dp * (1 + EPS)]
         pts[:, 1] = lat.pmin[1]
     k = lat.coord(pts)
-    last = lat.n - 1
-    axes = [0, 2] if lat.dim == 2 else [0, 1, 2]
-    keep = np.all(pts[:, axes] >= lat.pmin[axes], axis=1) & np.all(k[:, axes] <= last[axes] + FREE_POINT_KEEP, axis=1)
-    drop = np.any(pts[:, axes] < lat.pmin[axes], axis=1) | np.any(k[:, axes] > last[axes] + FREE_POINT_DROP, axis=1)
-    unsure = ~keep & ~drop
-    if unsure.any():
-        p = pts[unsure][0]
-        raise DrawError(f"the free point {tuple(float(x) for x in p)} lies between {FREE_POINT_KEEP} and "
-                        f"{FREE_POINT_DROP} dp beyond the last lattice point, where GenCase's rule for keeping "
-                        "free points was not measured; move it inside the domain or beyond pointmax")
+    ijk = cell_of(k)
+    if lat.dim == 2:
+        ijk[:, 1] = 0
+    nearest = np.clip(ijk, 0, lat.n - 1)
+    near = np.linalg.norm(lat.pmin + nearest * lat.dp - pts, axis=1) < FREE_CONFLICT * lat.dp
+    keep = np.all(pts >= lat.pmin, axis=1) & (lat.inside(ijk) | near)
     return pts[keep]

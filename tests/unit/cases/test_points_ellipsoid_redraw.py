@@ -62,6 +62,18 @@ def test_drawpoints_free_mode_keeps_the_positions(case_file):
     np.testing.assert_allclose(np.sort(c.particles.pos, axis=0), [[0.013, 0, 0.027], [0.5, 0, 0.5]])
 
 
+def test_free_points_beyond_the_last_lattice_point(case_file):
+    """Kept while a lattice point of the domain is closer than 0.75 dp: the last column is
+    x = 2.9 (index 39); z = 0.5 is on a row, z = 0.55 half a dp off it."""
+    c = load_case(case_file(FULL + '<setmkbound mk="0" /><setfrdrawmode auto="true" />' + pts("drawpoints", [
+        (2.97, 0, 0.5),     # 0.7 dp from (2.9, 0.5): kept
+        (2.98, 0, 0.5),     # 0.8 dp: left out
+        (2.955, 0, 0.55),   # hypot(0.55, 0.5) = 0.74 dp: kept
+        (2.96, 0, 0.55),    # hypot(0.6, 0.5) = 0.78 dp: left out
+        (2.94, 0, 0.55)])))  # its cell (39, 16) is in the domain: kept
+    np.testing.assert_allclose(np.sort(c.particles.pos[:, 0]), [2.94, 2.955, 2.97])
+
+
 def test_drawpoints_needs_two_points_and_knows_its_attributes(case_file):
     with pytest.raises(CaseError, match="at least 2 <point>"):
         load_case(case_file(FULL + '<setmkbound mk="0" />' + pts("drawpoints", [(0, 0, 0)])))
