@@ -478,11 +478,11 @@ def _dist_polygon(q, poly):
 #: radius/2). Drawn about the foci moved to their nearest lattice points (halves up; in 2-D the
 #: y coordinate too, on the lattice of pitch dp through pointmin), with S the sum of the distances
 #: from a lattice point to them and R the radius rounded to whole dp (halves up), in dp: full
-#: mode, S < R + ELLIPSOID_REACH (values in (0.595, 0.601) fit); face mode,
-#: R - ELLIPSOID_INNER < S < R + ELLIPSOID_REACH (inner values in (0.597, 0.606) fit); solid mode,
+#: mode, S < R + ELLIPSOID_REACH (values in (0.5952, 0.6015) fit); face mode,
+#: R - ELLIPSOID_INNER < S < R + ELLIPSOID_REACH (inner values in [0.5969, 0.6064) fit); solid mode,
 #: S <= r with the exact radius r, in metres (GenCase's float-noise ties at S = r are reproduced
 #: with positions pointmin + k dp and Euclidean norms in double precision). Measured on the
-#: ``refused_drawellipsoid_3d`` probe cases and 40 exploration cases (notes/cmds.md).
+#: ``ellipsoid_*`` probe cases and about 70 exploration cases (notes/cmds.md).
 ELLIPSOID_REACH = 0.6
 ELLIPSOID_INNER = 0.6
 
