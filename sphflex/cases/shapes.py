@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from .lattice import EPS, Lattice, cell_of, check_count
+from .lattice import EPS, FREE_CONFLICT, Lattice, cell_of, check_count
 
 FACES = ("bottom", "top", "left", "right", "front", "back")
 # face -> (axis, side) with side 0 = the lower limit, 1 = the upper limit
@@ -30,7 +30,7 @@ def _empty():
     return np.empty(0, dtype=np.int64)
 
 
-def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=False, layers=(0.0,)):
+def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=False, layers=(0.0,), size=None):
     """Cells of an axis-aligned box ``[pmin, pmax]``.
 
     ``solid``: all cells of the box (grown by each layer offset); otherwise, for every layer,
@@ -38,16 +38,19 @@ def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=Fals
     face (GenCase: the layers of two faces meet at their corner; probe family ``layers`` of
     docs/gencase-probes.md).
     ``interior_only``: the solid box without its outer cell layer (draw mode ``solid``).
+    ``size``: the box's size as the case gives it (``pmax - pmin`` when None): a layer's upper
+    faces are computed from it as GenCase does (:func:`_layer_limits`).
     """
     pmin = np.asarray(pmin, float)
     pmax = np.asarray(pmax, float)
+    size = pmax - pmin if size is None else np.asarray(size, float)
     out = []
     for v in layers:
-        off = v * lat.dp
+        glo, ghi = _layer_limits(pmin, pmax, size, v, lat.dp)
         if solid:
             lo, hi = [], []
             for a in range(3):
-                l_, h_ = _range(lat, pmin[a] - off, pmax[a] + off, a)
+                l_, h_ = _range(lat, glo[a], ghi[a], a)
                 lo.append(l_)
                 hi.append(h_)
             if interior_only:
@@ -66,9 +69,9 @@ def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=Fals
         for face in faces:
             axis, side = FACE_AXIS[face]
             if side:
-                gmax[axis] = pmax[axis] + off
+                gmax[axis] = ghi[axis]
             else:
-                gmin[axis] = pmin[axis] - off
+                gmin[axis] = glo[axis]
         for face in faces:
             axis, side = FACE_AXIS[face]
             lo, hi = [], []
@@ -82,6 +85,19 @@ def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=Fals
                 hi.append(h_)
             out.append(_block(lat, lo, hi))
     return _union(out)
+
+
+def _layer_limits(pmin, pmax, size, v: float, dp: float):
+    """The limits of a box grown by the layer offset ``v * dp``, in GenCase's arithmetic: the
+    point moves by ``-v dp`` and the size grows by ``2 v dp``, the upper limit being their sum
+    in double precision. This decides its half-dp ties: the 'top' layer vdp 0.5 of the
+    ``layers_top-half_3d_dp0.01`` probe case (0.06 + 0.005 is a tie that GenCase puts on the
+    lower plane) and 123 single-face tie decisions measured (notes/cmds.md), where
+    ``pmax + v dp`` gets 7 wrong. ``v = 0`` keeps ``pmin`` and ``pmax``."""
+    if v == 0:
+        return pmin, pmax
+    lo = pmin - v * dp
+    return lo, lo + (size + 2 * v * dp)
 
 
 def box_edges(lat: Lattice, pmin, pmax):
@@ -519,3 +535,86 @@ def _dist_polygon(q, poly):
         p = a + t[:, None] * ab if np.ndim(t) else a
         d = np.minimum(d, np.linalg.norm(q - p, axis=1))
     return d
+
+
+#: GenCase's ellipsoid (``drawellipsoid``): the two points are its foci and ``radius`` the sum of
+#: the distances from a point of its surface to them (so its semi-axis along the foci is
+#: radius/2). Drawn about the foci moved to their nearest lattice points (halves up; in 2-D the
+#: y coordinate too, on the lattice of pitch dp through pointmin), with S the sum of the distances
+#: from a lattice point to them and R the radius rounded to whole dp (halves up), in dp: full
+#: mode, S < R + ELLIPSOID_REACH (values in (0.5952, 0.6015) fit); face mode,
+#: R - ELLIPSOID_INNER < S < R + ELLIPSOID_REACH (inner values in [0.5969, 0.6064) fit); solid mode,
+#: S <= r with the exact radius r, in metres (GenCase's float-noise ties at S = r are reproduced
+#: with positions pointmin + k dp and Euclidean norms in double precision). Measured on the
+#: ``ellipsoid_*`` probe cases and about 70 exploration cases (notes/cmds.md).
+ELLIPSOID_REACH = 0.6
+ELLIPSOID_INNER = 0.6
+
+
+def ellipsoid_lattice(lat: Lattice, f1, f2, radius: float, mode="full"):
+    """GenCase's ellipsoid of foci ``f1``, ``f2`` whose points sum ``radius`` of distance to them,
+    in draw mode ``mode`` (``full``, ``face`` or ``solid``): see :data:`ELLIPSOID_REACH`."""
+    dp = lat.dp
+    span = radius / dp + 5.0
+    check_count(span ** lat.dim if span < 1e100 else math.inf, "the ellipsoid")
+    # the foci on the nearest lattice points (an unbounded lattice: in 2-D also along y)
+    g1 = lat.pmin + cell_of(lat.coord(f1)) * dp
+    g2 = lat.pmin + cell_of(lat.coord(f2)) * dp
+    R = math.floor(radius / dp + 0.5 + EPS)
+    if mode == "solid":
+        inner, outer = None, radius
+    elif mode == "face":
+        inner, outer = (R - ELLIPSOID_INNER) * dp, (R + ELLIPSOID_REACH) * dp
+    else:
+        inner, outer = None, (R + ELLIPSOID_REACH) * dp
+    if np.linalg.norm(g2 - g1) > outer:
+        return _empty()
+    centre = 0.5 * (g1 + g2)
+    half = 0.5 * outer          # no point of the ellipsoid is further than this from its centre
+
+    def keep(pos):
+        s = np.linalg.norm(pos - g1, axis=1) + np.linalg.norm(pos - g2, axis=1)
+        m = s <= outer if mode == "solid" else s < outer
+        if inner is not None:
+            m &= s > inner
+        return m
+
+    return _chunked(lat, centre - half, centre + half, keep)
+
+
+def points_lattice(lat: Lattice, pts):
+    """GenCase's ``drawpoint`` / ``drawpoints``: each point takes the lattice point whose cell holds
+    it (halves up); points outside the domain are left out, and in 2-D those a half dp or more off
+    the case plane (strictly within: y = +-dp/2 is left out, measured)."""
+    pts = np.asarray(pts, float).reshape(-1, 3)
+    if lat.dim == 2:
+        pts = pts[np.abs(pts[:, 1] - lat.pmin[1]) < 0.5 * lat.dp]
+    ijk = cell_of(lat.coord(pts))
+    if lat.dim == 2:
+        ijk[:, 1] = 0
+    ijk = ijk[lat.inside(ijk)]
+    return np.unique(lat.linear(ijk))
+
+
+#: in 2-D a free-drawn point within this many dp of the case plane is put on it, others are left out
+FREE_POINT_PLANE = 0.1
+
+
+def points_free(lat: Lattice, pts):
+    """Positions GenCase keeps of free-drawn points (``drawpoints`` under ``setfrdrawmode
+    auto="true"``); duplicates stay. A point is kept when it is not below pointmin on any axis and
+    either the cell that holds it is in the domain or a lattice point of the domain is closer
+    than FREE_CONFLICT dp (beyond the last lattice point: kept up to 0.75 dp from it on its row,
+    0.71 dp when 0.24 dp off the row, measured); in 2-D see :data:`FREE_POINT_PLANE`."""
+    pts = np.asarray(pts, float).reshape(-1, 3).copy()
+    if lat.dim == 2:
+        pts = pts[np.abs(pts[:, 1] - lat.pmin[1]) <= FREE_POINT_PLANE * lat.dp * (1 + EPS)]
+        pts[:, 1] = lat.pmin[1]
+    k = lat.coord(pts)
+    ijk = cell_of(k)
+    if lat.dim == 2:
+        ijk[:, 1] = 0
+    nearest = np.clip(ijk, 0, lat.n - 1)
+    near = np.linalg.norm(lat.pmin + nearest * lat.dp - pts, axis=1) < FREE_CONFLICT * lat.dp
+    keep = np.all(pts >= lat.pmin, axis=1) & (lat.inside(ijk) | near)
+    return pts[keep]

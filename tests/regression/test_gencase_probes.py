@@ -202,8 +202,6 @@ KNOWN_MISMATCHES = {
     "free_disc_2d_dp0.0137":
         "free drawing: GenCase draws ceil(r/dp) rings spaced r/n apart, sphflex rings at k dp"
         ": missing 63, extra 42, wrong 0",
-    "layers_top-half_3d_dp0.01":
-        "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 0, extra 99, wrong 0",
     "matrix_move-cyl_3d_dp0.01":
         "the sphere / cylinder rounding rule: missing 7, extra 43, wrong 0",
     "matrix_rotate-move-order_2d_dp0.008":
@@ -264,24 +262,12 @@ KNOWN_MISMATCHES = {
         "sphflex refuses <drawbeach>; GenCase draws it",
     "refused_drawbeach_2d_dp0.0137":
         "sphflex refuses <drawbeach>; GenCase draws it",
-    "refused_drawellipsoid_3d_dp0.008":
-        "sphflex refuses <drawellipsoid>; GenCase draws it",
-    "refused_drawellipsoid_3d_dp0.01":
-        "sphflex refuses <drawellipsoid>; GenCase draws it",
-    "refused_drawellipsoid_3d_dp0.0137":
-        "sphflex refuses <drawellipsoid>; GenCase draws it",
     "refused_drawline_2d_dp0.008":
         "sphflex refuses <drawline>; GenCase draws it",
     "refused_drawline_2d_dp0.01":
         "sphflex refuses <drawline>; GenCase draws it",
     "refused_drawline_2d_dp0.0137":
         "sphflex refuses <drawline>; GenCase draws it",
-    "refused_drawpoints_2d_dp0.008":
-        "sphflex refuses <drawpoints>; GenCase draws it",
-    "refused_drawpoints_2d_dp0.01":
-        "sphflex refuses <drawpoints>; GenCase draws it",
-    "refused_drawpoints_2d_dp0.0137":
-        "sphflex refuses <drawpoints>; GenCase draws it",
     "refused_drawprism_2d_dp0.008":
         "sphflex refuses <drawprism>; GenCase draws it",
     "refused_drawprism_2d_dp0.01":
@@ -306,24 +292,6 @@ KNOWN_MISMATCHES = {
         "sphflex refuses <drawtriangle>; GenCase draws it",
     "refused_drawtriangle_2d_dp0.0137":
         "sphflex refuses <drawtriangle>; GenCase draws it",
-    "refused_layers-star_2d_dp0.008":
-        "sphflex refuses layer values with '*'",
-    "refused_layers-star_2d_dp0.01":
-        "sphflex refuses layer values with '*'",
-    "refused_layers-star_2d_dp0.0137":
-        "sphflex refuses layer values with '*'",
-    "refused_redraw_2d_dp0.008":
-        "sphflex refuses <redraw>; GenCase draws it",
-    "refused_redraw_2d_dp0.01":
-        "sphflex refuses <redraw>; GenCase draws it",
-    "refused_redraw_2d_dp0.0137":
-        "sphflex refuses <redraw>; GenCase draws it",
-    "refused_redrawbox_2d_dp0.008":
-        "sphflex refuses <redrawbox>; GenCase draws it",
-    "refused_redrawbox_2d_dp0.01":
-        "sphflex refuses <redrawbox>; GenCase draws it",
-    "refused_redrawbox_2d_dp0.0137":
-        "sphflex refuses <redrawbox>; GenCase draws it",
     "state_resetdraw-mk_2d_dp0.008":
         "a draw with no mk after resetdraw: GenCase draws nothing, sphflex refuses the case (nothing to draw with)",
     "state_resetdraw-mk_2d_dp0.01":
