@@ -490,23 +490,26 @@ class Drawer:
             self._emit(el, free=free)
             return
         covers = (1 not in mask, 2 not in mask)
-        out = []
+        tube = 3 not in mask
         mode = self.st.mode
+        if mode not in ("full", "face", "solid"):
+            raise r.error(el, f"draw mode {mode!r} is not supported for cylinders")
+        # GenCase (probe cases cyl_*, docs/gencase-probes.md): full mode draws the whole
+        # cylinder, but a masked or layered one as in face mode (its surfaces only); each layer
+        # v is the cylinder of radius r + v dp whose ends move v dp out along the axis
+        u = (p2 - p1) / np.linalg.norm(p2 - p1)
+        whole = mode == "full" and len(layers) == 1 and not mask
+        out = []
         for v in layers:
-            rad = radius + v * self.lat.dp
-            axis = np.abs(p2 - p1)
-            aligned = np.count_nonzero(axis > 1e-12 * max(float(axis.max()), 1.0)) == 1
-            if mode == "full" and len(layers) == 1 and aligned and not mask:
-                out.append(shapes.cylinder_aligned(self.lat, p1, p2, rad))
-            elif mode == "full" and len(layers) == 1:
-                out.append(shapes.cylinder(self.lat, p1, p2, rad))
-            elif mode in ("face", "full"):
-                out.append(shapes.cylinder(self.lat, p1, p2, rad, covers=covers, solid=False,
-                                           tube=3 not in mask))
-            elif mode == "solid":
-                out.append(shapes.cylinder(self.lat, p1, p2, rad - self.lat.dp))
+            off = v * self.lat.dp
+            q1, q2, rad = p1 - off * u, p2 + off * u, radius + off
+            if rad <= 0:
+                continue
+            if mode == "solid":
+                out.append(shapes.cylinder_lattice(self.lat, q1, q2, rad, tube=False, covers=(False, False)))
             else:
-                raise r.error(el, f"draw mode {mode!r} is not supported for cylinders")
+                out.append(shapes.cylinder_lattice(self.lat, q1, q2, rad, tube=tube, covers=covers,
+                                                   inside=whole))
         self._emit(el, shapes._union(out))
 
     # -- polygons and extrusions -----------------------------------------------------------

@@ -7,8 +7,9 @@ over particles in Python.
 Inclusion rules (see ``docs/gencase-conventions.md``):
 
 * boxes and their faces take every cell they touch (``cell_of`` rounding of their limits);
-* spheres and cylinders take the points within ``radius + dp/2`` (GenCase's CSM3 disk of radius
-  10 dp holds exactly the points with ``i^2 + j^2 <= 10.5^2``);
+* spheres and cylinders are drawn about lattice points (the one nearest a sphere's centre, those
+  nearest a cylinder's axis ends) with the radius rounded to whole dp: see :data:`SPHERE_REACH`
+  and :data:`CYL_REACH`;
 * planar polygons (drawpolygon, drawextrude faces, rotated box faces) take the cells that
   contain a sample of the polygon, sampled at dp/4 including its edges.
 """
@@ -18,7 +19,7 @@ import math
 
 import numpy as np
 
-from .lattice import EPS, Lattice, cell_of, check_count
+from .lattice import EPS, DrawError, Lattice, cell_of, check_count
 
 FACES = ("bottom", "top", "left", "right", "front", "back")
 # face -> (axis, side) with side 0 = the lower limit, 1 = the upper limit
@@ -167,10 +168,12 @@ def sphere(lat: Lattice, center, radius: float, shell=None):
 #: cases (docs/gencase-probes.md, "Spheres and circles"), in dp from that point:
 #: full mode, the points at d < R + SPHERE_REACH (every value in [0.583, 0.606) fits);
 #: face mode and each layer of a layered sphere, the shell R - SPHERE_INNER < d < R + SPHERE_REACH
-#: (inner values in (0.597, 0.641) fit); solid mode, d <= r + SPHERE_SOLID with the exact radius r
+#: (inner values in (0.597, 0.615) fit: circle_layers-neg_2d_dp0.01, whose inner layer of
+#: R = 6 leaves out the points at d = sqrt(29) = 5.385 dp, sets the upper end; 0.6, the same
+#: half-width as the outer side and as a cylinder's tube, is the value used); solid mode, d <= r + SPHERE_SOLID with the exact radius r
 #: in dp (values in (-0.014, 0.045) fit)
 SPHERE_REACH = 0.6
-SPHERE_INNER = 0.62
+SPHERE_INNER = 0.6
 SPHERE_SOLID = 0.015
 
 
@@ -204,45 +207,76 @@ def sphere_lattice(lat: Lattice, center, radius: float, mode="full"):
     return np.unique(lat.linear(ijk))
 
 
-def cylinder_aligned(lat: Lattice, p1, p2, radius: float):
-    """GenCase's full-mode cylinder whose axis runs along a lattice axis: the layers of the cells
-    the axis touches (box rule), each a disc about the lattice line nearest the axis (ties up);
-    the middle layers hold the points at ``d < (R + 0.6) dp`` as a full-mode sphere, the two end
-    layers (covers) those at ``d <= r`` as a solid-mode one (probe cases ``cyl_z``, ``cyl_x``,
-    ``cyl_disc``, ``cyl_axisx``: docs/gencase-probes.md)."""
+#: GenCase's cylinders, measured on the ``cyl`` probe cases and on oblique, off-lattice exploration
+#: cases (docs/gencase-probes.md, "Cylinders"): the axis runs between the lattice points nearest
+#: its two ends (halves up), a and b; with R the radius rounded to whole dp (halves up, as spheres)
+#: and, for a lattice point p, t its signed distance from the plane through a normal to the axis
+#: and d its distance from the axis line, a cylinder is made of
+#:   the tube:      0 < t < |b - a| and |d - R dp| < CYL_REACH dp,
+#:   the inside:    0 < t < |b - a| and d <= r (the exact radius),
+#:   two covers:    |t| < CYL_REACH dp (or |t - |b - a|| < ...) and d <= r;
+#: full mode draws all four, face mode (and every layer, and any masked cylinder) the tube and
+#: the covers not masked, solid mode the inside alone
+CYL_REACH = 0.6
+
+
+def _cyl_line_dist(pos, a, b):
+    """Distance of points ``pos`` (n, 3) from the line through ``a`` and ``b``: twice the area of
+    the triangle (p, a, b) over |a - b|, in the order of operations that reproduces GenCase's
+    float ties at d = r best (docs/gencase-probes.md)."""
+    qa = a[None, :] - pos
+    qb = b[None, :] - pos
+    ci = qa[:, 1] * qb[:, 2] - qb[:, 1] * qa[:, 2]
+    cj = -(qa[:, 0] * qb[:, 2] - qb[:, 0] * qa[:, 2])
+    ck = qa[:, 0] * qb[:, 1] - qb[:, 0] * qa[:, 1]
+    area = 0.5 * np.sqrt(ci * ci + cj * cj + ck * ck)
+    v = a - b
+    return (area * 2.0) / math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+
+
+def cylinder_lattice(lat: Lattice, p1, p2, radius: float, tube=True, covers=(True, True), inside=True):
+    """GenCase's cylinder of axis ``p1 -> p2`` on the lattice: the parts of :data:`CYL_REACH`
+    asked for (``tube``, the two ``covers``, the ``inside``)."""
+    dp = lat.dp
     p1 = np.asarray(p1, float)
     p2 = np.asarray(p2, float)
-    ax = int(np.argmax(np.abs(p2 - p1)))
-    span = 2.0 * radius / lat.dp + 5.0
+    span = 2.0 * radius / dp + 5.0
     check_count(span ** 2 if span < 1e100 else math.inf, "the cylinder's cross-section")
-    c1, c2 = lat.coord(p1), lat.coord(p2)
-    ka, kb = sorted((int(cell_of(c1[ax])), int(cell_of(c2[ax]))))
-    k0 = cell_of(c1)
-    R = math.floor(radius / lat.dp + 0.5 + EPS)
-    others = [a for a in range(3) if a != ax and not (lat.dim == 2 and a == 1)]
-    n = int(math.ceil(max(R + SPHERE_REACH, radius / lat.dp + SPHERE_SOLID)))
-    grids = np.meshgrid(*[np.arange(-n, n + 1)] * len(others), indexing="ij")
-    off = np.stack([g.ravel() for g in grids], axis=1)
-    d2 = np.sum(off * off, axis=1)
-    mid = off[d2 < (R + SPHERE_REACH) ** 2]
-    end = off[d2 <= (radius / lat.dp + SPHERE_SOLID) ** 2]
-    lo = max(ka, 0)
-    hi = min(kb, int(lat.n[ax]) - 1)
-    out = []
-    base = k0.copy()
-    if lat.dim == 2:
-        base[1] = 0
-    for L in range(lo, hi + 1):
-        disc = end if L in (ka, kb) else mid
-        ijk = np.repeat(base[None, :], len(disc), axis=0)
-        ijk[:, others] += disc
-        ijk[:, ax] = L
-        out.append(ijk)
-    if not out:
-        return np.empty(0, dtype=np.int64)
-    ijk = np.concatenate(out)
-    ijk = ijk[lat.inside(ijk)]
-    return np.unique(lat.linear(ijk))
+    ka = cell_of(lat.coord(p1))
+    kb = cell_of(lat.coord(p2))
+    a = lat.pmin + ka * dp
+    b = lat.pmin + kb * dp
+    n = b - a
+    n2 = n[0] * n[0] + n[1] * n[1] + n[2] * n[2]
+    if n2 == 0:
+        raise DrawError("the two ends of the cylinder axis fall on the same lattice point")
+    nlen = math.sqrt(n2)
+    d1 = -(n[0] * a[0] + n[1] * a[1] + n[2] * a[2])
+    d2 = -(n[0] * b[0] + n[1] * b[1] + n[2] * b[2])
+    R = math.floor(radius / dp + 0.5 + EPS)
+    reach = CYL_REACH * dp
+    rout = max(R * dp + reach, radius) + dp
+    lo = np.minimum(a, b) - rout
+    hi = np.maximum(a, b) + rout
+
+    def keep(pos):
+        s1 = n[0] * pos[:, 0] + n[1] * pos[:, 1] + n[2] * pos[:, 2] + d1
+        s2 = n[0] * pos[:, 0] + n[1] * pos[:, 1] + n[2] * pos[:, 2] + d2
+        d = _cyl_line_dist(pos, a, b)
+        within = (s1 > 0) & (s2 < 0)
+        disc = d <= radius
+        m = np.zeros(len(pos), dtype=bool)
+        if tube:
+            m |= within & (np.abs(d - R * dp) < reach)
+        if inside:
+            m |= within & disc
+        if covers[0]:
+            m |= (np.abs(s1) / nlen < reach) & disc
+        if covers[1]:
+            m |= (np.abs(s2) / nlen < reach) & disc
+        return m
+
+    return _chunked(lat, lo, hi, keep)
 
 
 def _axis_frame(p1, p2):
@@ -253,37 +287,6 @@ def _axis_frame(p1, p2):
     if length == 0:
         raise ValueError("the two points of the cylinder axis coincide")
     return p1, ax / length, length
-
-
-def cylinder(lat: Lattice, p1, p2, radius: float, shell=None, covers=(True, True), solid=True, tube=True):
-    """Points of a cylinder of axis ``p1 -> p2``: radial distance ``<= radius + dp/2`` and
-    axial position within the covers (touching-cell rule along the axis).
-
-    ``shell`` (inner radius) keeps a tube; with ``solid=False`` only the tube shell and the
-    selected covers are kept (draw mode ``face``).
-    """
-    o, u, length = _axis_frame(p1, p2)
-    rmax = radius + 0.5 * lat.dp
-    half = 0.5 * lat.dp
-    corners = np.array([o, o + u * length])
-    lo = corners.min(axis=0) - rmax
-    hi = corners.max(axis=0) + rmax
-
-    def keep(pos):
-        rel = pos - o
-        t = rel @ u
-        radial = np.linalg.norm(rel - t[:, None] * u, axis=1)
-        m = (radial <= rmax * (1 + EPS)) & (t >= -half * (1 - EPS)) & (t < length + half * (1 - EPS))
-        if shell is not None:
-            m &= radial > shell * (1 + EPS)
-        if not solid:
-            on_tube = (radial > radius - half) & tube
-            on_c1 = covers[0] & (t < half)
-            on_c2 = covers[1] & (t >= length - half)
-            m &= on_tube | on_c1 | on_c2
-        return m
-
-    return _chunked(lat, lo, hi, keep)
 
 
 def cylinder_free(lat: Lattice, p1, p2, radius: float):

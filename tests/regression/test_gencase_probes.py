@@ -25,72 +25,6 @@ CASES = REFERENCE["cases"]
 #: particles missing / extra / with another mk or type than GenCase's). docs/gencase-probes.md
 #: describes each family.
 KNOWN_MISMATCHES = {
-    "circle_layers-neg_2d_dp0.01":
-        "sphere: centre snapped to the lattice, r rounded to whole dp; shells differ too: missing 0, extra 115, wrong 0",
-    "cyl_disc-layers-pos_2d_dp0.008":
-        "cylinder r rounded to whole dp; face/solid/layer shells differ: missing 19, extra 10, wrong 0",
-    "cyl_disc-layers-pos_2d_dp0.01":
-        "cylinder r rounded to whole dp; face/solid/layer shells differ: missing 20, extra 16, wrong 0",
-    "cyl_disc-layers-pos_2d_dp0.0137":
-        "cylinder r rounded to whole dp; face/solid/layer shells differ: missing 12, extra 13, wrong 0",
-    "cyl_disc-mode-face_2d_dp0.008":
-        "cylinder r rounded to whole dp; face/solid/layer shells differ: missing 21, extra 5, wrong 0",
-    "cyl_disc-mode-face_2d_dp0.01":
-        "cylinder r rounded to whole dp; face/solid/layer shells differ: missing 17, extra 18, wrong 0",
-    "cyl_disc-mode-face_2d_dp0.0137":
-        "cylinder r rounded to whole dp; face/solid/layer shells differ: missing 12, extra 11, wrong 0",
-    "cyl_layers-pos_3d_dp0.008":
-        "cylinder r rounded to whole dp; face/solid/layer shells differ: missing 390, extra 114, wrong 0",
-    "cyl_layers-pos_3d_dp0.01":
-        "cylinder r rounded to whole dp; face/solid/layer shells differ: missing 236, extra 41, wrong 0",
-    "cyl_layers-pos_3d_dp0.0137":
-        "cylinder r rounded to whole dp; face/solid/layer shells differ: missing 144, extra 28, wrong 0",
-    "cyl_mask1-2_3d_dp0.008":
-        "mask in full mode: GenCase draws only the unmasked surfaces; sphflex ignores it: missing 24, extra 1020, wrong 0",
-    "cyl_mask1-2_3d_dp0.01":
-        "mask in full mode: GenCase draws only the unmasked surfaces; sphflex ignores it: missing 18, extra 489, wrong 0",
-    "cyl_mask1-2_3d_dp0.0137":
-        "mask in full mode: GenCase draws only the unmasked surfaces; sphflex ignores it: missing 12, extra 212, wrong 0",
-    "cyl_mask1_3d_dp0.008":
-        "mask in full mode: GenCase draws only the unmasked surfaces; sphflex ignores it: missing 24, extra 931, wrong 0",
-    "cyl_mask1_3d_dp0.01":
-        "mask in full mode: GenCase draws only the unmasked surfaces; sphflex ignores it: missing 18, extra 432, wrong 0",
-    "cyl_mask1_3d_dp0.0137":
-        "mask in full mode: GenCase draws only the unmasked surfaces; sphflex ignores it: missing 12, extra 183, wrong 0",
-    "cyl_mask2_3d_dp0.008":
-        "mask in full mode: GenCase draws only the unmasked surfaces; sphflex ignores it: missing 24, extra 931, wrong 0",
-    "cyl_mask2_3d_dp0.01":
-        "mask in full mode: GenCase draws only the unmasked surfaces; sphflex ignores it: missing 18, extra 432, wrong 0",
-    "cyl_mask2_3d_dp0.0137":
-        "mask in full mode: GenCase draws only the unmasked surfaces; sphflex ignores it: missing 12, extra 183, wrong 0",
-    "cyl_mask3_3d_dp0.008":
-        "mask in full mode: GenCase draws only the unmasked surfaces; sphflex ignores it: missing 24, extra 1020, wrong 0",
-    "cyl_mask3_3d_dp0.01":
-        "mask in full mode: GenCase draws only the unmasked surfaces; sphflex ignores it: missing 18, extra 489, wrong 0",
-    "cyl_mask3_3d_dp0.0137":
-        "mask in full mode: GenCase draws only the unmasked surfaces; sphflex ignores it: missing 12, extra 212, wrong 0",
-    "cyl_mode-face_3d_dp0.008":
-        "cylinder r rounded to whole dp; face/solid/layer shells differ: missing 144, extra 110, wrong 0",
-    "cyl_mode-face_3d_dp0.01":
-        "cylinder r rounded to whole dp; face/solid/layer shells differ: missing 54, extra 42, wrong 0",
-    "cyl_mode-face_3d_dp0.0137":
-        "cylinder r rounded to whole dp; face/solid/layer shells differ: missing 18, extra 40, wrong 0",
-    "cyl_mode-solid_3d_dp0.008":
-        "cylinder r rounded to whole dp; face/solid/layer shells differ: missing 216, extra 142, wrong 0",
-    "cyl_mode-solid_3d_dp0.01":
-        "cylinder r rounded to whole dp; face/solid/layer shells differ: missing 144, extra 82, wrong 0",
-    "cyl_mode-solid_3d_dp0.0137":
-        "cylinder r rounded to whole dp; face/solid/layer shells differ: missing 54, extra 40, wrong 0",
-    "cyl_oblique_3d_dp0.008":
-        "cylinder: r rounded to whole dp, covers one ring smaller than the tube: missing 26, extra 31, wrong 0",
-    "cyl_oblique_3d_dp0.01":
-        "cylinder: r rounded to whole dp, covers one ring smaller than the tube: missing 138, extra 11, wrong 0",
-    "cyl_oblique_3d_dp0.0137":
-        "cylinder: r rounded to whole dp, covers one ring smaller than the tube: missing 31, extra 11, wrong 0",
-    "cyl_x-r0.03_3d_dp0.01":
-        "cylinder: r rounded to whole dp, covers one ring smaller than the tube: missing 0, extra 20, wrong 0",
-    "cyl_z-r0.03_3d_dp0.01":
-        "cylinder: r rounded to whole dp, covers one ring smaller than the tube: missing 0, extra 20, wrong 0",
     "default_box-all_2d_dp0.008":
         "GenCase's default draw mode is solid: solids (fluid box too) lose their outer layer"
         ": missing 0, extra 12, wrong 0, constants",
@@ -270,8 +204,6 @@ KNOWN_MISMATCHES = {
         ": missing 63, extra 42, wrong 0",
     "layers_top-half_3d_dp0.01":
         "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 0, extra 99, wrong 0",
-    "matrix_move-cyl_3d_dp0.01":
-        "the sphere / cylinder rounding rule: missing 7, extra 43, wrong 0",
     "matrix_rotate-move-order_2d_dp0.008":
         "rotate turns the other way in GenCase (-ang); edge cells differ: missing 118, extra 115, wrong 0",
     "matrix_rotate-move-order_2d_dp0.01":

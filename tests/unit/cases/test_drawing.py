@@ -89,9 +89,11 @@ def test_cylinder_3d(case_file):
     i, j = np.meshgrid(np.arange(-5, 6), np.arange(-5, 6))
     assert c.dim == 3
     # GenCase's rule (docs/gencase-conventions.md): 6 layers (z = 0 .. 0.5); the 4 middle ones
-    # d < (R + 0.6) dp with R = 3, the two covers d <= r = 3 dp
+    # d < (R + 0.6) dp with R = 3, the two covers d <= r = 3 dp, where float noise leaves out 2 of
+    # the 4 points at exactly d = r in each cover: GenCase v5.0.185 draws 202 points for this case
+    # (run by hand with <setdrawmode mode="full" />)
     d2 = i * i + j * j
-    assert c.np == 4 * int(np.sum(d2 < 3.6 ** 2)) + 2 * int(np.sum(d2 <= 3 ** 2))
+    assert c.np == 4 * int(np.sum(d2 < 3.6 ** 2)) + 2 * (int(np.sum(d2 <= 3 ** 2)) - 2) == 202
 
 
 def test_free_drawn_cylinder_rings(case_file):
