@@ -468,8 +468,8 @@ class Drawer:
         radius = r.num(el, "radius", required=True)
         if radius <= 0:
             raise r.error(el, "radius must be positive")
-        scale = self._check_rigid(el)
-        radius *= scale
+        # GenCase moves the axis ends with <scale> (uniform or not) but keeps the radius
+        # (exploration cases with scales 0.5 to 2 in every draw mode, /work/notes/cyl.md)
         pts = self.tf(self._points(el, 2))
         if len(pts) != 2:
             raise r.error(el, "a cylinder takes exactly two <point> elements (the axis ends)")
@@ -494,22 +494,27 @@ class Drawer:
         mode = self.st.mode
         if mode not in ("full", "face", "solid"):
             raise r.error(el, f"draw mode {mode!r} is not supported for cylinders")
-        # GenCase (probe cases cyl_*, docs/gencase-probes.md): full mode draws the whole
-        # cylinder, but a masked or layered one as in face mode (its surfaces only); each layer
-        # v is the cylinder of radius r + v dp whose ends move v dp out along the axis
+        # GenCase (probe cases cyl_*, docs/gencase-probes.md, and exploration cases): with a mask
+        # or a <layers> element (even vdp="0") every mode draws the surfaces only, as face mode:
+        # the tube and the covers not masked. Layer v offsets the drawn surfaces by v dp: a drawn
+        # cover moves v dp out along the axis (a masked one stays, and so does the tube's end
+        # there), the radius grows by v dp where the tube is drawn (covers alone keep r).
+        # Without mask or layers, full mode draws the whole cylinder and solid mode its inside
+        surfaces = mode == "face" or bool(mask) or r.child(el, "layers") is not None
         u = (p2 - p1) / np.linalg.norm(p2 - p1)
-        whole = mode == "full" and len(layers) == 1 and not mask
         out = []
         for v in layers:
             off = v * self.lat.dp
-            q1, q2, rad = p1 - off * u, p2 + off * u, radius + off
-            if rad <= 0:
-                continue
-            if mode == "solid":
+            q1 = p1 - off * u if covers[0] else p1
+            q2 = p2 + off * u if covers[1] else p2
+            # a radius below dp/2 leaves the tube as the axis line (R = 0), none below -dp/2
+            rad = radius + off if tube else radius
+            if surfaces:
+                out.append(shapes.cylinder_lattice(self.lat, q1, q2, rad, tube=tube, covers=covers, inside=False))
+            elif mode == "solid":
                 out.append(shapes.cylinder_lattice(self.lat, q1, q2, rad, tube=False, covers=(False, False)))
             else:
-                out.append(shapes.cylinder_lattice(self.lat, q1, q2, rad, tube=tube, covers=covers,
-                                                   inside=whole))
+                out.append(shapes.cylinder_lattice(self.lat, q1, q2, rad))
         self._emit(el, shapes._union(out))
 
     # -- polygons and extrusions -----------------------------------------------------------

@@ -19,7 +19,7 @@ import math
 
 import numpy as np
 
-from .lattice import EPS, DrawError, Lattice, cell_of, check_count
+from .lattice import EPS, Lattice, cell_of, check_count
 
 FACES = ("bottom", "top", "left", "right", "front", "back")
 # face -> (axis, side) with side 0 = the lower limit, 1 = the upper limit
@@ -183,7 +183,9 @@ def sphere_lattice(lat: Lattice, center, radius: float, mode="full"):
     span = 2.0 * radius / lat.dp + 5.0
     check_count(span ** lat.dim if span < 1e100 else math.inf, "the sphere")
     k0 = cell_of(lat.coord(center))
-    R = math.floor(radius / lat.dp + 0.5 + EPS)
+    # exact halves-up rounding in double precision, no tolerance: r = 0.02055 at dp = 0.0137
+    # (r/dp = 1.4999999999999998) gives GenCase R = 1 (exploration cases, /work/notes/cyl.md)
+    R = math.floor(radius / lat.dp + 0.5)
     if mode == "solid":
         inner, outer = None, radius / lat.dp + SPHERE_SOLID
     elif mode == "face":
@@ -248,12 +250,12 @@ def cylinder_lattice(lat: Lattice, p1, p2, radius: float, tube=True, covers=(Tru
     b = lat.pmin + kb * dp
     n = b - a
     n2 = n[0] * n[0] + n[1] * n[1] + n[2] * n[2]
-    if n2 == 0:
-        raise DrawError("the two ends of the cylinder axis fall on the same lattice point")
+    if n2 == 0:        # GenCase draws nothing when both ends fall on one lattice point
+        return _empty()
     nlen = math.sqrt(n2)
     d1 = -(n[0] * a[0] + n[1] * a[1] + n[2] * a[2])
     d2 = -(n[0] * b[0] + n[1] * b[1] + n[2] * b[2])
-    R = math.floor(radius / dp + 0.5 + EPS)
+    R = math.floor(radius / dp + 0.5)      # exact, as spheres
     reach = CYL_REACH * dp
     rout = max(R * dp + reach, radius) + dp
     lo = np.minimum(a, b) - rout
