@@ -424,16 +424,17 @@ class Drawer:
             raise r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
         out = []
         mode = self.st.mode
+        if mode not in ("full", "face", "solid"):
+            raise r.error(el, f"draw mode {mode!r} is not supported for spheres")
+        # with a <layers> element (even vdp="0") GenCase draws each layer's shell in every draw
+        # mode, as face mode (exploration cases, /work/notes/cyl.md)
+        if r.child(el, "layers") is not None:
+            mode = "face"
         for v in layers:
             rad = radius + v * self.lat.dp
-            if mode == "full" and len(layers) == 1:
-                out.append(shapes.sphere_lattice(self.lat, c, rad, "full"))
-            elif mode in ("full", "face"):
-                out.append(shapes.sphere_lattice(self.lat, c, rad, "face"))
-            elif mode == "solid":
-                out.append(shapes.sphere_lattice(self.lat, c, rad, "solid"))
-            else:
-                raise r.error(el, f"draw mode {mode!r} is not supported for spheres")
+            if rad <= 0:       # GenCase refuses such a layer ("Radius cannot be less or equal to zero")
+                raise r.error(el, f"layer {v:g} leaves the sphere a radius {rad:g} <= 0")
+            out.append(shapes.sphere_lattice(self.lat, c, rad, mode))
         self._emit(el, shapes._union(out))
 
     def _check_rigid(self, el):

@@ -283,16 +283,21 @@ def fam_sphere():
                     '<setmkbound mk="0" />\n' + sphere(c, r, layers=vdp), dim=dim, dp=dp)
 
 
+#: the oblique cylinder of the ``cyl`` family: axis ends and radius
+OBLIQUE = ((0.03, 0.03, 0.02), (0.1, 0.09, 0.08), 0.025)
+
+
 def fam_cylinder():
     for dp in DPS:
         c = _centre(3, (0.06, 0.06, 0.0), dp, 0.0)
         co = _centre(3, (0.06, 0.06, 0.0), dp, 0.3)
         z0, z1 = 0.0, 0.1
+        obl = cylinder(*OBLIQUE)
         cases3 = {
             "z-r0.03": cylinder((c[0], c[1], z0), (c[0], c[1], z1), 0.03),
             "z-r0.0417-off": cylinder((co[0], co[1], z0), (co[0], co[1], z1), 0.0417),
             "x-r0.03": cylinder((0.0, c[1], c[0]), (0.1, c[1], c[0]), 0.03),
-            "oblique": cylinder((0.03, 0.03, 0.02), (0.1, 0.09, 0.08), 0.025),
+            "oblique": cylinder(*OBLIQUE),
             "mode-face": '<setdrawmode mode="face" />\n<setmkbound mk="0" />\n'
                          + cylinder((co[0], co[1], z0), (co[0], co[1], z1), 0.0417),
             "mode-solid": '<setdrawmode mode="solid" />\n<setmkbound mk="0" />\n'
@@ -302,6 +307,17 @@ def fam_cylinder():
             "mask3": cylinder((co[0], co[1], z0), (co[0], co[1], z1), 0.0417, mask="3"),
             "mask1-2": cylinder((co[0], co[1], z0), (co[0], co[1], z1), 0.0417, mask="1 | 2"),
             "layers-pos": cylinder((co[0], co[1], z0), (co[0], co[1], z1), 0.0417, layers="0,1"),
+            # measured while fixing the rule (issue 17): oblique axes in every mode, a layers
+            # element in full mode (vdp="0" too), masks with layers, solid mode with a mask, scale
+            "oblique-face": '<setdrawmode mode="face" />\n<setmkbound mk="0" />\n' + obl,
+            "oblique-solid": '<setdrawmode mode="solid" />\n<setmkbound mk="0" />\n' + obl,
+            "oblique-layers": cylinder(*OBLIQUE, layers="0,1"),
+            "oblique-mask1-layers": cylinder(*OBLIQUE, mask="1", layers="-1,0,1"),
+            "oblique-scale": '<scale x="1.5" y="1.5" z="1.5" />\n<setmkbound mk="0" />\n' + obl,
+            "layers-zero": cylinder((co[0], co[1], z0), (co[0], co[1], z1), 0.0417, layers="0"),
+            "mask4-layers": cylinder((co[0], co[1], z0), (co[0], co[1], z1), 0.0417, mask="4", layers="0,1"),
+            "mode-solid-mask1": '<setdrawmode mode="solid" />\n<setmkbound mk="0" />\n'
+                                + cylinder((co[0], co[1], z0), (co[0], co[1], z1), 0.0417, mask="1"),
         }
         for v, cmd in cases3.items():
             if not cmd.startswith("<setdrawmode"):
@@ -316,6 +332,10 @@ def fam_cylinder():
             "disc-mode-face": '<setdrawmode mode="face" />\n<setmkbound mk="0" />\n'
                               + cylinder((do[0], -1, do[2]), (do[0], 1, do[2]), 0.0731),
             "disc-layers-pos": cylinder((do[0], -1, do[2]), (do[0], 1, do[2]), 0.0731, layers="0,1"),
+            # an oblique axis crossing the plane of the case, and one lying in it (face mode)
+            "crossing": cylinder((0.05, -0.05, 0.06), (0.2, 0.04, 0.15), 0.04),
+            "inplane-oblique-face": '<setdrawmode mode="face" />\n<setmkbound mk="0" />\n'
+                                    + cylinder((0.05, 0, 0.05), (0.25, 0, 0.18), 0.03),
         }
         for v, cmd in cases2.items():
             if not cmd.startswith("<setdrawmode"):
