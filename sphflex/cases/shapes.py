@@ -164,17 +164,26 @@ def sphere(lat: Lattice, center, radius: float, shell=None):
 
 
 #: GenCase's spheres (and their circles in 2-D) are drawn around the lattice point nearest the
-#: centre (ties up), with the radius rounded to whole dp, R (halves up); measured on the probe
+#: centre (:func:`nearest_point`; in 2-D the circle the sphere cuts from the plane), with the
+#: radius rounded to whole dp, R (halves up, exactly); measured on the probe
 #: cases (docs/gencase-probes.md, "Spheres and circles"), in dp from that point:
 #: full mode, the points at d < R + SPHERE_REACH (every value in [0.583, 0.606) fits);
 #: face mode and each layer of a layered sphere, the shell R - SPHERE_INNER < d < R + SPHERE_REACH
 #: (inner values in (0.597, 0.615) fit: circle_layers-neg_2d_dp0.01, whose inner layer of
 #: R = 6 leaves out the points at d = sqrt(29) = 5.385 dp, sets the upper end; 0.6, the same
-#: half-width as the outer side and as a cylinder's tube, is the value used); solid mode, d <= r + SPHERE_SOLID with the exact radius r
-#: in dp (values in (-0.014, 0.045) fit)
+#: half-width as the outer side and as a cylinder's tube, is the value used); solid mode,
+#: d <= r + SPHERE_SOLID with the exact radius r in dp (values in (-0.014, 0.045) fit)
 SPHERE_REACH = 0.6
 SPHERE_INNER = 0.6
 SPHERE_SOLID = 0.015
+
+
+def nearest_point(lat: Lattice, pos):
+    """Lattice indices of the point nearest ``pos``, as GenCase snaps a sphere's centre and a
+    cylinder's axis ends: halves away from zero in lattice coordinates (up above ``pointmin``,
+    down below it: a centre at -1.5 dp snaps to -2, exploration cases in /work/notes/cyl.md)."""
+    c = np.clip(lat.coord(pos), -2.0 ** 62, 2.0 ** 62)
+    return (np.sign(c) * np.floor(np.abs(c) + 0.5)).astype(np.int64)
 
 
 def sphere_lattice(lat: Lattice, center, radius: float, mode="full"):
@@ -182,7 +191,7 @@ def sphere_lattice(lat: Lattice, center, radius: float, mode="full"):
     (also each layer of a layered sphere) or ``solid``): see :data:`SPHERE_REACH`."""
     span = 2.0 * radius / lat.dp + 5.0
     check_count(span ** lat.dim if span < 1e100 else math.inf, "the sphere")
-    k0 = cell_of(lat.coord(center))
+    k0 = nearest_point(lat, center)
     # exact halves-up rounding in double precision, no tolerance: r = 0.02055 at dp = 0.0137
     # (r/dp = 1.4999999999999998) gives GenCase R = 1 (exploration cases, /work/notes/cyl.md)
     R = math.floor(radius / lat.dp + 0.5)
@@ -195,9 +204,9 @@ def sphere_lattice(lat: Lattice, center, radius: float, mode="full"):
     n = int(math.ceil(outer))
     ax = [np.arange(-n, n + 1) for _ in range(3)]
     if lat.dim == 2:
-        ax[1] = np.zeros(1, dtype=np.int64)
-        k0 = k0.copy()
-        k0[1] = 0
+        # the circle the sphere cuts from the plane of the case (row j = 0): the centre keeps its
+        # own lattice y, so a centre snapped 2 dp off the plane cuts a smaller circle
+        ax[1] = np.array([-k0[1]], dtype=np.int64)
     i, j, k = np.meshgrid(*ax, indexing="ij")
     off = np.stack([i.ravel(), j.ravel(), k.ravel()], axis=1)
     d2 = np.sum(off * off, axis=1)
@@ -210,15 +219,15 @@ def sphere_lattice(lat: Lattice, center, radius: float, mode="full"):
 
 
 #: GenCase's cylinders, measured on the ``cyl`` probe cases and on oblique, off-lattice exploration
-#: cases (docs/gencase-probes.md, "Cylinders"): the axis runs between the lattice points nearest
-#: its two ends (halves up), a and b; with R the radius rounded to whole dp (halves up, as spheres)
-#: and, for a lattice point p, t its signed distance from the plane through a normal to the axis
-#: and d its distance from the axis line, a cylinder is made of
+#: cases (docs/gencase-probes.md, "Cylinders"; /work/notes/cyl.md): the axis runs between the
+#: lattice points nearest its two ends (:func:`nearest_point`), a and b; with R the radius rounded
+#: to whole dp (halves up, exactly, as spheres) and, for a lattice point p, t its signed distance
+#: from the plane through a normal to the axis and d its distance from the axis line, the parts are
 #:   the tube:      0 < t < |b - a| and |d - R dp| < CYL_REACH dp,
 #:   the inside:    0 < t < |b - a| and d <= r (the exact radius),
 #:   two covers:    |t| < CYL_REACH dp (or |t - |b - a|| < ...) and d <= r;
-#: full mode draws all four, face mode (and every layer, and any masked cylinder) the tube and
-#: the covers not masked, solid mode the inside alone
+#: full mode draws them all, solid mode the inside, face mode (and any cylinder with a mask or
+#: layers, whatever the mode) the tube and the covers not masked (commands.Drawer.cmd_drawcylinder)
 CYL_REACH = 0.6
 
 
@@ -244,8 +253,8 @@ def cylinder_lattice(lat: Lattice, p1, p2, radius: float, tube=True, covers=(Tru
     p2 = np.asarray(p2, float)
     span = 2.0 * radius / dp + 5.0
     check_count(span ** 2 if span < 1e100 else math.inf, "the cylinder's cross-section")
-    ka = cell_of(lat.coord(p1))
-    kb = cell_of(lat.coord(p2))
+    ka = nearest_point(lat, p1)
+    kb = nearest_point(lat, p2)
     a = lat.pmin + ka * dp
     b = lat.pmin + kb * dp
     n = b - a
