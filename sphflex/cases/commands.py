@@ -475,7 +475,7 @@ class Drawer:
         if len(pts) != 2:
             raise r.error(el, "a cylinder takes exactly two <point> elements (the axis ends)")
         p1, p2 = pts
-        if np.allclose(p1, p2):
+        if np.array_equal(p1, p2):      # GenCase: "Points cannot be equal"
             raise r.error(el, "the two points of the cylinder axis coincide")
         mask = self._mask(el, 3)
         layers = self._layers(el)
