@@ -427,7 +427,7 @@ class Drawer:
         if mode not in ("full", "face", "solid"):
             raise r.error(el, f"draw mode {mode!r} is not supported for spheres")
         # with a <layers> element (even vdp="0") GenCase draws each layer's shell in every draw
-        # mode, as face mode (exploration cases, /work/notes/cyl.md)
+        # mode, as face mode (exploration cases, docs/gencase-probes.md)
         if r.child(el, "layers") is not None:
             mode = "face"
         for v in layers:
@@ -470,7 +470,7 @@ class Drawer:
         if radius <= 0:
             raise r.error(el, "radius must be positive")
         # GenCase moves the axis ends with <scale> (uniform or not) but keeps the radius
-        # (exploration cases with scales 0.5 to 2 in every draw mode, /work/notes/cyl.md)
+        # (exploration cases with scales 0.5 to 2 in every draw mode, docs/gencase-probes.md)
         pts = self.tf(self._points(el, 2))
         if len(pts) != 2:
             raise r.error(el, "a cylinder takes exactly two <point> elements (the axis ends)")

@@ -181,7 +181,7 @@ SPHERE_SOLID = 0.015
 def nearest_point(lat: Lattice, pos):
     """Lattice indices of the point nearest ``pos``, as GenCase snaps a sphere's centre and a
     cylinder's axis ends: halves away from zero in lattice coordinates (up above ``pointmin``,
-    down below it: a centre at -1.5 dp snaps to -2, exploration cases in /work/notes/cyl.md)."""
+    down below it: a centre at -1.5 dp snaps to -2, exploration cases in docs/gencase-probes.md)."""
     c = np.clip(lat.coord(pos), -2.0 ** 62, 2.0 ** 62)
     return (np.sign(c) * np.floor(np.abs(c) + 0.5)).astype(np.int64)
 
@@ -193,7 +193,7 @@ def sphere_lattice(lat: Lattice, center, radius: float, mode="full"):
     check_count(span ** lat.dim if span < 1e100 else math.inf, "the sphere")
     k0 = nearest_point(lat, center)
     # exact halves-up rounding in double precision, no tolerance: r = 0.02055 at dp = 0.0137
-    # (r/dp = 1.4999999999999998) gives GenCase R = 1 (exploration cases, /work/notes/cyl.md)
+    # (r/dp = 1.4999999999999998) gives GenCase R = 1 (exploration cases, docs/gencase-probes.md)
     R = math.floor(radius / lat.dp + 0.5)
     if mode == "solid":
         inner, outer = None, radius / lat.dp + SPHERE_SOLID
@@ -219,7 +219,7 @@ def sphere_lattice(lat: Lattice, center, radius: float, mode="full"):
 
 
 #: GenCase's cylinders, measured on the ``cyl`` probe cases and on oblique, off-lattice exploration
-#: cases (docs/gencase-probes.md, "Cylinders"; /work/notes/cyl.md): the axis runs between the
+#: cases (docs/gencase-probes.md, "Cylinders"): the axis runs between the
 #: lattice points nearest its two ends (:func:`nearest_point`), a and b; with R the radius rounded
 #: to whole dp (halves up, exactly, as spheres) and, for a lattice point p, t its signed distance
 #: from the plane through a normal to the axis and d its distance from the axis line, the parts are
@@ -233,8 +233,9 @@ CYL_REACH = 0.6
 
 def _cyl_line_dist(pos, a, b):
     """Distance of points ``pos`` (n, 3) from the line through ``a`` and ``b``: twice the area of
-    the triangle (p, a, b) over |a - b|, in the order of operations that reproduces GenCase's
-    float ties at d = r best (docs/gencase-probes.md)."""
+    the triangle (p, a, b) over |a - b|, in the order of operations that reproduces every
+    float-noise tie at d = r measured (497 tie-rich exploration cases; |(p - a) - t u| and
+    |(p - a) x (b - a)| / |b - a| miss 82 and 39 of them: docs/gencase-probes.md)."""
     qa = a[None, :] - pos
     qb = b[None, :] - pos
     ci = qa[:, 1] * qb[:, 2] - qb[:, 1] * qa[:, 2]
