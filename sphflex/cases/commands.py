@@ -466,16 +466,17 @@ class Drawer:
             raise r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
         out = []
         mode = self.st.mode
+        if mode not in ("full", "face", "solid"):
+            raise r.error(el, f"draw mode {mode!r} is not supported for spheres")
+        # with a <layers> element (even vdp="0") GenCase draws each layer's shell in every draw
+        # mode, as face mode (exploration cases, docs/gencase-probes.md)
+        if r.child(el, "layers") is not None:
+            mode = "face"
         for v in layers:
             rad = radius + v * self.lat.dp
-            if mode == "full" and len(layers) == 1:
-                out.append(shapes.sphere_lattice(self.lat, c, rad, "full"))
-            elif mode in ("full", "face"):
-                out.append(shapes.sphere_lattice(self.lat, c, rad, "face"))
-            elif mode == "solid":
-                out.append(shapes.sphere_lattice(self.lat, c, rad, "solid"))
-            else:
-                raise r.error(el, f"draw mode {mode!r} is not supported for spheres")
+            if rad <= 0:       # GenCase refuses such a layer ("Radius cannot be less or equal to zero")
+                raise r.error(el, f"layer {v:g} leaves the sphere a radius {rad:g} <= 0")
+            out.append(shapes.sphere_lattice(self.lat, c, rad, mode))
         self._emit(el, shapes._union(out))
 
     def _check_rigid(self, el):
@@ -510,13 +511,13 @@ class Drawer:
         radius = r.num(el, "radius", required=True)
         if radius <= 0:
             raise r.error(el, "radius must be positive")
-        scale = self._check_rigid(el)
-        radius *= scale
+        # GenCase moves the axis ends with <scale> (uniform or not) but keeps the radius
+        # (exploration cases with scales 0.5 to 2 in every draw mode, docs/gencase-probes.md)
         pts = self.tf(self._points(el, 2))
         if len(pts) != 2:
             raise r.error(el, "a cylinder takes exactly two <point> elements (the axis ends)")
         p1, p2 = pts
-        if np.allclose(p1, p2):
+        if np.array_equal(p1, p2):      # GenCase: "Points cannot be equal"
             raise r.error(el, "the two points of the cylinder axis coincide")
         mask = self._mask(el, 3)
         layers = self._layers(el)
@@ -532,23 +533,31 @@ class Drawer:
             self._emit(el, free=free)
             return
         covers = (1 not in mask, 2 not in mask)
-        out = []
+        tube = 3 not in mask
         mode = self.st.mode
+        if mode not in ("full", "face", "solid"):
+            raise r.error(el, f"draw mode {mode!r} is not supported for cylinders")
+        # GenCase (probe cases cyl_*, docs/gencase-probes.md, and exploration cases): with a mask
+        # or a <layers> element (even vdp="0") every mode draws the surfaces only, as face mode:
+        # the tube and the covers not masked. Layer v offsets the drawn surfaces by v dp: a drawn
+        # cover moves v dp out along the axis (a masked one stays, and so does the tube's end
+        # there), the radius grows by v dp where the tube is drawn (covers alone keep r).
+        # Without mask or layers, full mode draws the whole cylinder and solid mode its inside
+        surfaces = mode == "face" or bool(mask) or r.child(el, "layers") is not None
+        u = (p2 - p1) / np.linalg.norm(p2 - p1)
+        out = []
         for v in layers:
-            rad = radius + v * self.lat.dp
-            axis = np.abs(p2 - p1)
-            aligned = np.count_nonzero(axis > 1e-12 * max(float(axis.max()), 1.0)) == 1
-            if mode == "full" and len(layers) == 1 and aligned and not mask:
-                out.append(shapes.cylinder_aligned(self.lat, p1, p2, rad))
-            elif mode == "full" and len(layers) == 1:
-                out.append(shapes.cylinder(self.lat, p1, p2, rad))
-            elif mode in ("face", "full"):
-                out.append(shapes.cylinder(self.lat, p1, p2, rad, covers=covers, solid=False,
-                                           tube=3 not in mask))
+            off = v * self.lat.dp
+            q1 = p1 - off * u if covers[0] else p1
+            q2 = p2 + off * u if covers[1] else p2
+            # a radius below dp/2 leaves the tube as the axis line (R = 0), none below -dp/2
+            rad = radius + off if tube else radius
+            if surfaces:
+                out.append(shapes.cylinder_lattice(self.lat, q1, q2, rad, tube=tube, covers=covers, inside=False))
             elif mode == "solid":
-                out.append(shapes.cylinder(self.lat, p1, p2, rad - self.lat.dp))
+                out.append(shapes.cylinder_lattice(self.lat, q1, q2, rad, tube=False, covers=(False, False)))
             else:
-                raise r.error(el, f"draw mode {mode!r} is not supported for cylinders")
+                out.append(shapes.cylinder_lattice(self.lat, q1, q2, rad))
         self._emit(el, shapes._union(out))
 
     # -- polygons and extrusions -----------------------------------------------------------
