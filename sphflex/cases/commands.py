@@ -570,8 +570,11 @@ class Drawer:
             raise r.error(el, "<fillbox> under a rotation is not supported")
         p0, p1 = self.tf([p0, p1])
         self._outside(el, np.minimum(p0, p1), np.maximum(p0, p1))
-        lo = [self.lat.cell_range(p0[a], p1[a], a)[0] for a in range(3)]
-        hi = [self.lat.cell_range(p0[a], p1[a], a)[1] for a in range(3)]
+        # the points strictly inside the box's cell range (the cells of drawbox, less its faces),
+        # in y too in 2-D (a box of zero width in y fills nothing): measured, fill_fillbox-small_2d
+        # and exploration boxes with faces 0.3, 0.5 and 0.7 dp off a point
+        lo = [int(cell_of((min(p0[a], p1[a]) - self.lat.pmin[a]) / self.lat.dp)) + 1 for a in range(3)]
+        hi = [int(cell_of((max(p0[a], p1[a]) - self.lat.pmin[a]) / self.lat.dp)) - 1 for a in range(3)]
         self._fill(el, self.tf([seed])[0], lo, hi)
 
     def cmd_fillpoint(self, el):
@@ -588,11 +591,15 @@ class Drawer:
         self._fill(el, self.tf([seed])[0], [0, 0, 0], list(self.lat.n - 1), modes={"void"})
 
     def _fill(self, el, seed, lo, hi, modes=None):
-        """Flood-fill from ``seed`` through the cells allowed by the fill mode, inside [lo, hi].
+        """Flood-fill from ``seed`` through the points the fill mode allows, inside [lo, hi].
 
-        ``void``: empty cells; ``fluid`` / ``bound``: cells of that type (restricted to the
-        ``mkfluid`` / ``mkbound`` attribute when given); ``border``: also the occupied cells
-        that touch the filled region (the enclosure). Connectivity is by faces.
+        ``void``: empty points; ``fluid`` / ``bound``: points of that type (restricted to the
+        ``mkfluid`` / ``mkbound`` attribute when given); several kinds joined by ``|`` allow each.
+        ``border`` turns the list round: the kinds listed are the border the fill stops at and it
+        goes through every other kind (``border`` alone: through everything). Connectivity is by
+        faces. The region takes the current mk. A seed outside [lo, hi] or on a point the mode
+        does not allow fills nothing (as GenCase: no error). Measured on the fill probe cases and
+        the exploration cases of docs/gencase-probes.md ("Fills").
         """
         from scipy import ndimage
 
@@ -600,9 +607,11 @@ class Drawer:
         modes = self._modefill(el) if modes is None else modes
         lo = np.maximum(np.asarray(lo, np.int64), 0)
         hi = np.minimum(np.asarray(hi, np.int64), lat.n - 1)
+        sijk = cell_of(lat.coord(seed))
+        if np.any(hi < lo) or np.any(sijk < lo) or np.any(sijk > hi):
+            self._emit(el)           # nothing to fill: the seed is outside the region
+            return
         shape = tuple(int(x) for x in (hi - lo + 1)[::-1])   # (z, y, x)
-        if min(shape) <= 0:
-            raise r.error(el, "the fill box is outside the domain")
         if math.prod(shape) > 400_000_000:
             raise r.error(el, f"the fill box holds {math.prod(shape):.4g} lattice points: too many to flood-fill "
                               "(the limit is 4e8); use a coarser dp or a smaller <fillbox>")
@@ -612,33 +621,26 @@ class Drawer:
         occ_free = np.isin(sub, self.canvas.occupied_cells()).reshape(shape) & (lab < 0)
         fluid_first = self.mkc["mkfluidfirst"]
         bound_first = self.mkc["mkboundfirst"]
-        allowed = np.zeros(shape, dtype=bool)
+        listed = np.zeros(shape, dtype=bool)
         if "void" in modes:
-            allowed |= (lab < 0) & ~occ_free
+            listed |= (lab < 0) & ~occ_free
         if "fluid" in modes:
             m = (lab >= fluid_first) & (lab < bound_first)
             if el.get("mkfluid") is not None:
                 m &= lab == r.int_(el, "mkfluid") + fluid_first
-            allowed |= m
+            listed |= m
         if "bound" in modes:
             m = lab >= bound_first
             if el.get("mkbound") is not None:
                 m &= lab == r.int_(el, "mkbound") + bound_first
-            allowed |= m
-        sijk = cell_of(lat.coord(seed))
-        if lat.dim == 2:
-            sijk[1] = 0
-        if np.any(sijk < lo) or np.any(sijk > hi):
-            raise r.error(el, f"the seed point {tuple(seed)} is outside the fill region")
+            listed |= m
+        # points under free-drawn ones are never filled (a lattice point there would overlap them)
+        allowed = (~listed if "border" in modes else listed) & ~occ_free
         s = tuple(int(x) for x in (sijk - lo)[::-1])
         if not allowed[s]:
-            what = "occupied" if lab[s] >= 0 or occ_free[s] else "empty"
-            raise r.error(el, f"the seed point {tuple(seed)} falls on an {what} lattice point that "
-                              f"fill mode {'|'.join(sorted(modes))!r} does not fill")
+            self._emit(el)           # the seed's point is not one the mode fills: nothing
+            return
         structure = ndimage.generate_binary_structure(3, 1)
         comp, _ = ndimage.label(allowed, structure=structure)
         region = comp == comp[s]
-        if "border" in modes:
-            grown = ndimage.binary_dilation(region, structure=structure)
-            region |= grown & (lab >= 0)
         self._emit(el, sub[region.ravel()])

@@ -161,7 +161,7 @@ def load_case(path: str, dp: float | None = None, variables=None) -> Case:
     # constants that need the particles
     g = float(np.linalg.norm(cst["gravity"]))
     if cst["hswl_auto"]:
-        hswl = _tallest_fluid_column(pos[fluid], definition.dp)
+        hswl = _tallest_fluid_column(pos[fluid], pos[~fluid], definition.dp)
     else:
         hswl = cst["hswl"]
     dim = lat.dim
@@ -233,22 +233,36 @@ def _replace(case, **kw):
 
 
 # -- sections ----------------------------------------------------------------------------------
-def _tallest_fluid_column(pos, dp):
-    """GenCase's automatic hswl: the largest height of fluid in one lattice column (top minus
-    bottom fluid particle with the same x, y), measured on the probe cases of
-    docs/gencase-probes.md (it equals the case's overall fluid height while the fluid is one block)."""
+def _tallest_fluid_column(pos, bound_pos, dp):
+    """GenCase's automatic hswl ("Maximum depth"): the tallest unbroken vertical run of fluid.
+
+    In each lattice column (the same x, y) the fluid particles form runs of consecutive points;
+    a run's depth is its top minus its bottom particle, one dp more when the point just above its
+    top holds a boundary particle (a lid; a boundary below does not count). The largest run wins.
+    Measured (docs/gencase-probes.md, Speed of sound): a column of fluid, a void point, fluid
+    counts its longer run only; fluid filled up to an enclosure's top wall, or drawn under a
+    boundary box one dp above it, is one dp deeper; a lid one void point higher adds nothing."""
     if not len(pos):
         return 0.0
-    # lattice column indices counted from the lowest fluid particle: neighbours differ by one
-    # whatever the lattice's offset (x / dp alone could round two columns half a dp off together)
-    cols = np.round((pos[:, :2] - pos[:, :2].min(axis=0)) / dp).astype(np.int64)
-    _, inv = np.unique(cols, axis=0, return_inverse=True)
-    inv = inv.ravel()
-    top = np.full(inv.max() + 1, -np.inf)
-    bot = np.full(inv.max() + 1, np.inf)
-    np.maximum.at(top, inv, pos[:, 2])
-    np.minimum.at(bot, inv, pos[:, 2])
-    return float((top - bot).max())
+    # lattice indices counted from the lowest particle: neighbours differ by one whatever the
+    # lattice's offset (x / dp alone could round two columns half a dp off together)
+    origin = pos.min(axis=0) if not len(bound_pos) else np.minimum(pos.min(axis=0), bound_pos.min(axis=0))
+    ijk = np.round((pos - origin) / dp).astype(np.int64)
+    order = np.lexsort((ijk[:, 2], ijk[:, 1], ijk[:, 0]))
+    ijk, z = ijk[order], pos[order, 2]
+    start = np.ones(len(ijk), dtype=bool)
+    start[1:] = ((ijk[1:, 0] != ijk[:-1, 0]) | (ijk[1:, 1] != ijk[:-1, 1])
+                 | (ijk[1:, 2] != ijk[:-1, 2] + 1))
+    first = np.flatnonzero(start)
+    last = np.append(first[1:], len(ijk)) - 1
+    depth = z[last] - z[first]
+    if len(bound_pos):
+        bijk = np.round((bound_pos - origin) / dp).astype(np.int64)
+        span = np.maximum(ijk.max(axis=0), bijk.max(axis=0)) + 2
+        key = lambda a: (a[:, 0] * span[1] + a[:, 1]) * span[2] + a[:, 2]   # noqa: E731
+        above = ijk[last] + np.array([0, 0, 1])
+        depth = np.where(np.isin(key(above), key(bijk)), depth + dp, depth)
+    return float(depth.max())
 
 
 CONSTANT_TAGS = {"lattice", "gravity", "rhop0", "rhopgradient", "hswl", "gamma", "speedsystem",

@@ -127,23 +127,35 @@ def fill_walls(fill_box):
 def test_fillbox_floods_inside_walls(case_file):
     c = load_case(case_file(fill_walls('<point x="-0.5" y="-1" z="-0.5" /><size x="2" y="2" z="1.2" />')))
     fluid = ij(c, mk=1)
-    assert len(fluid) == 9 * 7                           # x 0.1..0.9, z 0.1..0.7
-    assert fluid[:, 0].min() == 11 and fluid[:, 2].max() == 17
+    # the points strictly inside the fill box: x 0.1..0.9, z 0.1..0.6 (z = 0.7 is on its top
+    # face); GenCase v5.0 fills these 54 (checked with the same case plus setdrawmode full)
+    assert len(fluid) == 9 * 6
+    assert fluid[:, 0].min() == 11 and fluid[:, 2].max() == 16
 
 
 def test_fillbox_leaks_over_open_walls(case_file):
     c = load_case(case_file(fill_walls('<point x="-0.5" y="-1" z="-0.5" /><size x="2" y="2" z="2" />')))
     fluid = ij(c, mk=1)
-    assert fluid[:, 0].min() == 5                        # went over the wall tops, outside the tank
-    assert len(fluid) == 21 * 21 - 31
+    assert fluid[:, 0].min() == 6                        # went over the wall tops, outside the tank
+    assert len(fluid) == 19 * 19 - 31                    # strictly inside the box (GenCase: 330)
 
 
-def test_fill_seed_on_wall_is_an_error(case_file):
-    from sphflex.errors import CaseError
+def test_fill_seed_on_wall_fills_nothing(case_file):
+    # GenCase v5.0 draws nothing when the seed is on a point the fill mode does not fill (here a
+    # wall, mode void), and gives no error: exploration cases of docs/gencase-probes.md, "Fills"
     cmds = fill_walls('<point x="-0.5" y="-1" z="-0.5" /><size x="2" y="2" z="1" />').replace(
         'fillbox x="0.5" y="0" z="0.5"', 'fillbox x="0.5" y="0" z="0"')
-    with pytest.raises(CaseError, match="seed point"):
-        load_case(case_file(cmds))
+    assert len(ij(load_case(case_file(cmds)), mk=1)) == 0
+
+
+def test_fill_border_turns_the_modes_round(case_file):
+    # 'border' alone fills every point inside the fill box; 'void | border' fills the points
+    # that are not void (GenCase's rule: the kinds listed with border are where the fill stops)
+    box_el = '<point x="-0.5" y="-1" z="-0.5" /><size x="2" y="2" z="1.2" />'
+    every = load_case(case_file(fill_walls(box_el).replace("<modefill>void", "<modefill>border")))
+    assert len(ij(every, mk=1)) == 19 * 11                 # the walls inside the box too (GenCase: 209)
+    none = load_case(case_file(fill_walls(box_el).replace("<modefill>void", "<modefill>void | border")))
+    assert len(ij(none, mk=1)) == 0                          # the seed is on a void point
 
 
 def test_extrude_2d_diagonal_line(case_file):
