@@ -289,10 +289,14 @@ def cylinder(lat: Lattice, p1, p2, radius: float, shell=None, covers=(True, True
 def cylinder_free(lat: Lattice, p1, p2, radius: float):
     """Free-drawn cylinder (``setfrdrawmode auto="true"``): concentric rings of points.
 
-    Per axial layer (every dp from ``p1``; in 2-D only the plane of the case): the centre and
-    rings of radius ``k*dp`` (``k = 1 .. radius/dp``) with ``ceil(2*pi*k)`` equal arcs, starting
-    on the ``e2`` direction (``+z`` for an axis along ``+y``) and closing on the start point,
-    which GenCase writes twice.
+    Per axial layer (``ceil(length/dp)`` equal steps from ``p1`` to ``p2``, both ends included;
+    in 2-D only the plane of the case): the centre and
+    ``n = ceil(radius/dp)`` rings spaced ``s = radius/n`` apart (the outer one on the radius),
+    ring ``k`` with ``ceil(2*pi*k*s/dp)`` equal arcs, starting on the ``e2`` direction (``+z`` for
+    an axis along ``+y``) and closing on the start point, which GenCase writes twice. When the
+    radius is a whole number of dp the rings are ``k*dp`` with ``ceil(2*pi*k)`` arcs (FSI2's
+    cylinder). Measured: the ``free_disc`` probe cases (r = 6.25 dp: 7 rings of 7, 13, 18, 24,
+    30, 35, 41 points; r = 3.65 dp: 4 rings of 7, 13, 19, 24).
     """
     o, u, length = _axis_frame(p1, p2)
     dp = lat.dp
@@ -300,14 +304,17 @@ def cylinder_free(lat: Lattice, p1, p2, radius: float):
     e1 = ref - (ref @ u) * u
     e1 /= np.linalg.norm(e1)
     e2 = np.cross(e1, u)
-    nlayer = 1 if lat.dim == 2 else math.floor(length / dp + EPS) + 1
+    # axial layers: ceil(length/dp) equal steps from p1 to p2, both ends included
+    nstep = max(int(math.ceil(length / dp - EPS)), 1)
+    nlayer = 1 if lat.dim == 2 else nstep + 1
     check_count(math.pi * (radius / dp + 1) ** 2 * nlayer, "the free-drawn cylinder")
-    nring = int(np.floor(radius / dp + EPS))
+    nring = int(np.ceil(radius / dp - EPS))
+    step = radius / nring if nring else 0.0
     disk = [np.zeros((1, 2))]
     for k in range(1, nring + 1):
-        n = int(np.ceil(2 * np.pi * k - EPS))
+        n = int(np.ceil(2 * np.pi * k * step / dp - EPS))
         th = np.pi / 2 + np.arange(n + 1) * (2 * np.pi / n)
-        disk.append(k * dp * np.stack([np.cos(th), np.sin(th)], axis=1))
+        disk.append(k * step * np.stack([np.cos(th), np.sin(th)], axis=1))
     disk = np.concatenate(disk)
     if lat.dim == 2:
         if abs(u[1]) < 1 - 1e-12:
@@ -318,7 +325,7 @@ def cylinder_free(lat: Lattice, p1, p2, radius: float):
             return np.empty((0, 3))
         ts = np.array([t])
     else:
-        ts = np.arange(int(np.floor(length / dp + EPS)) + 1) * dp
+        ts = np.arange(nstep + 1) * (length / nstep)
     pts = (o[None, None, :] + ts[:, None, None] * u[None, None, :]
            + disk[None, :, 0:1] * e1[None, None, :] + disk[None, :, 1:2] * e2[None, None, :])
     pts = pts.reshape(-1, 3)

@@ -181,18 +181,6 @@ KNOWN_MISMATCHES = {
         "slanted extrusion walls: the cells along them differ: missing 2, extra 4, wrong 0",
     "extrude_profile-layers_2d_dp0.0137":
         "slanted extrusion walls: the cells along them differ: missing 4, extra 2, wrong 0",
-    "free_disc-over-box_2d_dp0.008":
-        "free drawing: GenCase draws ceil(r/dp) rings spaced r/n apart, sphflex rings at k dp"
-        ": missing 168, extra 149, wrong 0, constants",
-    "free_disc-over-box_2d_dp0.0137":
-        "free drawing: GenCase draws ceil(r/dp) rings spaced r/n apart, sphflex rings at k dp"
-        ": missing 63, extra 54, wrong 0, constants",
-    "free_disc_2d_dp0.008":
-        "free drawing: GenCase draws ceil(r/dp) rings spaced r/n apart, sphflex rings at k dp"
-        ": missing 168, extra 141, wrong 0",
-    "free_disc_2d_dp0.0137":
-        "free drawing: GenCase draws ceil(r/dp) rings spaced r/n apart, sphflex rings at k dp"
-        ": missing 63, extra 42, wrong 0",
     "layers_top-half_3d_dp0.01":
         "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 0, extra 99, wrong 0",
     "matrix_move-cyl_3d_dp0.01":

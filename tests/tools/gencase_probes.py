@@ -918,11 +918,16 @@ def _diff_free(rf, rfl, of, ofl):
     from scipy.spatial import cKDTree
 
     t = cKDTree(of)
-    d, j = t.query(rf, distance_upper_bound=FREE_TOL)
+    # a few candidates per point: free drawing writes some points twice (a ring's closing point),
+    # and each copy must pair with its own copy
+    k = min(8, len(of))
+    d, j = t.query(rf, k=k, distance_upper_bound=FREE_TOL)
+    d, j = np.asarray(d).reshape(len(rf), k), np.asarray(j).reshape(len(rf), k)
     used = set()
     missing = wrong = 0
-    for a, (dist, b) in enumerate(zip(d, j)):
-        if not np.isfinite(dist) or b in used:
+    for a in range(len(rf)):
+        b = next((int(jb) for db, jb in zip(d[a], j[a]) if np.isfinite(db) and int(jb) not in used), None)
+        if b is None:
             missing += 1
             continue
         used.add(b)
