@@ -286,6 +286,10 @@ def cylinder(lat: Lattice, p1, p2, radius: float, shell=None, covers=(True, True
     return _chunked(lat, lo, hi, keep)
 
 
+#: a free-drawn cylinder's radius (length) of at most this many dp draws no ring (one layer)
+FREE_MIN = 0.75
+
+
 def cylinder_free(lat: Lattice, p1, p2, radius: float):
     """Free-drawn cylinder (``setfrdrawmode auto="true"``): concentric rings of points.
 
@@ -300,15 +304,23 @@ def cylinder_free(lat: Lattice, p1, p2, radius: float):
     """
     o, u, length = _axis_frame(p1, p2)
     dp = lat.dp
-    ref = np.array([1.0, 0.0, 0.0]) if abs(u[0]) < 0.9 else np.array([0.0, 0.0, 1.0])
-    e1 = ref - (ref @ u) * u
-    e1 /= np.linalg.norm(e1)
-    e2 = np.cross(e1, u)
-    # axial layers: ceil(length/dp) equal steps from p1 to p2, both ends included
-    nstep = max(int(math.ceil(length / dp - EPS)), 1)
+    # where the rings start (e2): (-uz, 0, ux) when ux != 0, else (0, -uz, uy) when uy != 0,
+    # else (uz, 0, 0); measured on 30 axis directions (exploration cases, docs/gencase-probes.md)
+    if u[0] != 0:
+        e2 = np.array([-u[2], 0.0, u[0]])
+    elif u[1] != 0:
+        e2 = np.array([0.0, -u[2], u[1]])
+    else:
+        e2 = np.array([u[2], 0.0, 0.0])
+    e2 /= np.linalg.norm(e2)
+    e1 = np.cross(u, e2)
+    # axial layers: ceil(length/dp) equal steps from p1 to p2, both ends included; a length of
+    # at most 0.75 dp gives the one layer at p1 (measured: 0.74 dp one layer, 0.76 dp two)
+    nstep = int(math.ceil(length / dp)) if length > FREE_MIN * dp else 0
     nlayer = 1 if lat.dim == 2 else nstep + 1
     check_count(math.pi * (radius / dp + 1) ** 2 * nlayer, "the free-drawn cylinder")
-    nring = int(np.ceil(radius / dp - EPS))
+    # a radius of at most 0.75 dp gives the centre only (measured: 0.75 dp none, 0.751 dp a ring)
+    nring = int(np.ceil(radius / dp - EPS)) if radius > FREE_MIN * dp else 0
     step = radius / nring if nring else 0.0
     disk = [np.zeros((1, 2))]
     for k in range(1, nring + 1):
@@ -325,7 +337,7 @@ def cylinder_free(lat: Lattice, p1, p2, radius: float):
             return np.empty((0, 3))
         ts = np.array([t])
     else:
-        ts = np.arange(nstep + 1) * (length / nstep)
+        ts = np.arange(nstep + 1) * (length / nstep) if nstep else np.zeros(1)
     pts = (o[None, None, :] + ts[:, None, None] * u[None, None, :]
            + disk[None, :, 0:1] * e1[None, None, :] + disk[None, :, 1:2] * e2[None, None, :])
     pts = pts.reshape(-1, 3)

@@ -106,6 +106,37 @@ def test_free_drawn_cylinder_rings(case_file):
     assert np.any(np.isclose(top[:, 0], 1) & np.isclose(top[:, 2], 1.5))   # rings start at +z
 
 
+
+def test_free_drawn_cylinder_rings_off_whole_dp(case_file):
+    # r = 0.33 = 3.3 dp: ceil(3.3) = 4 rings at k * 0.0825, ring k with ceil(2 pi k 0.825) arcs
+    # (GenCase v5.0's rule, measured on the free_disc probe cases and exploration radii)
+    cmds = ('<setfrdrawmode auto="true" /><setmkbound mk="0" /><drawcylinder radius="0.33">'
+            '<point x="1.03" y="-1" z="1.07" /><point x="1.03" y="1" z="1.07" /></drawcylinder>')
+    c = load_case(case_file(cmds))
+    assert c.np == 1 + sum(math.ceil(2 * math.pi * k * 0.825) + 1 for k in range(1, 5))
+    r = np.hypot(c.particles.pos[:, 0] - 1.03, c.particles.pos[:, 2] - 1.07)
+    np.testing.assert_allclose(np.unique(np.round(r, 9)), [0, 0.0825, 0.165, 0.2475, 0.33])
+
+
+def test_free_drawn_cylinder_3d_layers_and_start(case_file):
+    # along z: ceil(0.25 / 0.1) = 3 equal steps, 4 layers from z = 1 to 1.25; the rings start on +x
+    cmds = ('<setfrdrawmode auto="true" /><setmkbound mk="0" /><drawcylinder radius="0.2">'
+            '<point x="1" y="1" z="1" /><point x="1" y="1" z="1.25" /></drawcylinder>')
+    c = load_case(case_file(cmds, pmin=(-1, -1, -1), pmax=(3, 3, 3)))
+    p = c.particles.pos
+    np.testing.assert_allclose(np.unique(np.round(p[:, 2], 9)), 1 + np.arange(4) * 0.25 / 3)
+    per_layer = 1 + sum(math.ceil(2 * math.pi * k) + 1 for k in (1, 2))
+    assert c.np == 4 * per_layer
+    start = p[np.isclose(p[:, 2], 1) & np.isclose(p[:, 0], 1.2) & np.isclose(p[:, 1], 1)]
+    assert len(start) == 2                                # +x, written twice (start and close)
+
+
+def test_free_drawn_cylinder_tiny_radius_is_its_centre(case_file):
+    # a radius of at most 0.75 dp draws the centre only (GenCase: 0.75 dp one point, 0.751 dp a ring)
+    cmds = ('<setfrdrawmode auto="true" /><setmkbound mk="0" /><drawcylinder radius="0.07">'
+            '<point x="1.03" y="-1" z="1.07" /><point x="1.03" y="1" z="1.07" /></drawcylinder>')
+    assert load_case(case_file(cmds)).np == 1
+
 def test_free_points_replace_lattice_points_nearby(case_file):
     cmds = ('<setmkfluid mk="0" />' + box("solid", (0, -1, 0), (2, 2, 2))
             + '<setfrdrawmode auto="true" /><setmkbound mk="0" /><drawcylinder radius="0.5">'
