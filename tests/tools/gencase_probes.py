@@ -352,6 +352,30 @@ def fam_fill():
                                 + '<setdrawmode mode="full" />\n' + fl1
                                 + fill_el("fillpoint", 'x="0.12" y="0" z="0.12"', "void"),
         }
+        # inside the enclosure: a fluid box (mk 0) and a boundary box (mk 1) for the mode rules
+        inner = ('<setmkfluid mk="0" />\n' + box("solid", (0.02, -1, 0.02), (0.05, 2, 0.04)) + "\n"
+                 + '<setmkbound mk="1" />\n' + box("solid", (0.12, -1, 0.02), (0.04, 2, 0.04)) + "\n")
+        bd3 = '<setmkbound mk="3" />\n'
+        seedv = 'x="0.1" y="0" z="0.1"'
+        fboff = xyz("point", (0.027, -1, 0.033)) + "\n    " + xyz("size", (0.086, 2, 0.064))
+        fboff2 = xyz("point", (0.023, -1, 0.037)) + "\n    " + xyz("size", (0.094, 2, 0.056))
+        col = lambda z0, h: box("solid", (0, -1, z0), (0.05, 2, h)) + "\n"   # noqa: E731
+        cases2.update({
+            # faces 0.3 / 0.7 dp off points at dp 0.01 (other offsets at the other dp)
+            "fillbox-offfaces": encl + fl1 + fill_el("fillbox", 'x="0.07" y="0" z="0.07"', "void", fboff),
+            "fillbox-offfaces2": encl + fl1 + fill_el("fillbox", 'x="0.07" y="0" z="0.07"', "void", fboff2),
+            "fillbox-border-inner": encl + inner + bd3 + fill_el("fillbox", seedv, "border", fb),
+            "fillpoint-border-fluid": encl + inner + bd3 + fill_el("fillpoint", seedv, "border | fluid"),
+            "fillpoint-void-bound": encl + inner + bd3 + fill_el("fillpoint", seedv, "void | bound"),
+            "fillpoint-fluid-seedfluid": encl + inner + bd3 + fill_el("fillpoint", 'x="0.04" y="0" z="0.04"',
+                                                                      "void | fluid"),
+            "fillpoint-seed-on-wall": encl + fl1 + fill_el("fillpoint", 'x="0" y="0" z="0.07"', "void"),
+            # hswl: a boundary lid right above a fluid column adds one dp, a lid a point higher none;
+            # a void point splits a column into two runs
+            "hswl-lid": fl1 + col(0, 0.1) + '<setmkbound mk="1" />\n' + col(0.11, 0.02),
+            "hswl-lid-gap": fl1 + col(0, 0.1) + '<setmkbound mk="1" />\n' + col(0.12, 0.02),
+            "hswl-split-column": fl1 + col(0, 0.05) + col(0.08, 0.03),
+        })
         for v, cmd in cases2.items():
             yield name_of("fill", v, 2, dp), 2, dp, case_xml(cmd, dim=2, dp=dp)
         p3, s3 = BOX3
@@ -546,6 +570,15 @@ def fam_free():
         yield name_of("free", "disc-over-box", 2, dp), 2, dp, case_xml(
             '<setmkfluid mk="1" />\n' + box("solid", (0, -1, 0), (0.2, 2, 0.2)) + '\n<setmkbound mk="0" />\n'
             '<setfrdrawmode auto="true" />\n' + disc + '\n<setfrdrawmode auto="false" />', dim=2, dp=dp)
+        fr = lambda c: '<setmkbound mk="0" />\n<setfrdrawmode auto="true" />\n' + c + '\n<setfrdrawmode auto="false" />'  # noqa: E731
+        # a radius of at most 0.75 dp draws the centre only (0.7 dp at dp 0.01)
+        yield name_of("free", "disc-tiny", 2, dp), 2, dp, case_xml(
+            fr(cylinder((0.1234, -1, 0.1111), (0.1234, 1, 0.1111), 0.007)), dim=2, dp=dp)
+        # 3-D: equal axial steps (a length of no whole dp), where the rings start (axis z, oblique)
+        for v, (p1, p2, r) in {"cyl3d-z": ((0.1, 0.1, 0.02), (0.1, 0.1, 0.075), 0.0333),
+                               "cyl3d-x-reversed": ((0.075, 0.1, 0.1), (0.02, 0.1, 0.1), 0.0333),
+                               "cyl3d-oblique": ((0.05, 0.06, 0.07), (0.1, 0.09, 0.12), 0.0233)}.items():
+            yield name_of("free", v, 3, dp), 3, dp, case_xml(fr(cylinder(p1, p2, r)), dim=3, dp=dp)
 
 
 def fam_refused():
