@@ -597,9 +597,11 @@ class Drawer:
         ``mkfluid`` / ``mkbound`` attribute when given); several kinds joined by ``|`` allow each.
         ``border`` turns the list round: the kinds listed are the border the fill stops at and it
         goes through every other kind (``border`` alone: through everything). Connectivity is by
-        faces. The region takes the current mk. A seed outside [lo, hi] or on a point the mode
-        does not allow fills nothing (as GenCase: no error). Measured on the fill probe cases and
-        the exploration cases of docs/gencase-probes.md ("Fills").
+        faces. Lattice points held by free-drawn ones (closer than the conflict distance) count
+        as points of the free point's type and mk; filling them drops those free points. The
+        region takes the current mk. A seed outside [lo, hi] or on a point the mode does not
+        allow fills nothing (as GenCase: no error). Measured on the fill probe cases and the
+        exploration cases of docs/gencase-probes.md ("Fills").
         """
         from scipy import ndimage
 
@@ -617,13 +619,19 @@ class Drawer:
                               "(the limit is 4e8); use a coarser dp or a smaller <fillbox>")
         check_count(math.prod(shape), "the fill box")
         sub = lat.block_cells(lo, hi)
-        lab = self.canvas.label_of(sub).reshape(shape)
-        occ_free = np.isin(sub, self.canvas.occupied_cells()).reshape(shape) & (lab < 0)
+        lab = self.canvas.label_of(sub)
+        # the points free-drawn ones hold count as points of their type and mk
+        fc, fl = self.canvas.free_claims()
+        if len(fc):
+            i = np.minimum(np.searchsorted(fc, sub), len(fc) - 1)
+            held = (fc[i] == sub) & (lab < 0)
+            lab[held] = fl[i[held]]
+        lab = lab.reshape(shape)
         fluid_first = self.mkc["mkfluidfirst"]
         bound_first = self.mkc["mkboundfirst"]
         listed = np.zeros(shape, dtype=bool)
         if "void" in modes:
-            listed |= (lab < 0) & ~occ_free
+            listed |= lab < 0
         if "fluid" in modes:
             m = (lab >= fluid_first) & (lab < bound_first)
             if el.get("mkfluid") is not None:
@@ -634,8 +642,7 @@ class Drawer:
             if el.get("mkbound") is not None:
                 m &= lab == r.int_(el, "mkbound") + bound_first
             listed |= m
-        # points under free-drawn ones are never filled (a lattice point there would overlap them)
-        allowed = (~listed if "border" in modes else listed) & ~occ_free
+        allowed = ~listed if "border" in modes else listed
         s = tuple(int(x) for x in (sijk - lo)[::-1])
         if not allowed[s]:
             self._emit(el)           # the seed's point is not one the mode fills: nothing

@@ -299,12 +299,31 @@ class Canvas:
         self.free_pos, self.free_lab = self.free_pos[keep], self.free_lab[keep]
 
     # -- results ---------------------------------------------------------------------------
-    def occupied_cells(self):
-        """Cells taken by lattice points or by free points (for flood fills)."""
-        if len(self.free_lab):
-            fc = self.lat.cells_of_points(self.free_pos)
-            return np.union1d(self.cells, fc)
-        return self.cells
+    def free_claims(self):
+        """The lattice points that free points hold (for flood fills): those closer than the
+        conflict distance to a free point, each with the label of the nearest one. GenCase's
+        fills see them as points of that type (measured: a fill over a free-drawn disc leaves
+        out exactly the points within 0.749-0.752 dp of its points, and a ``bound`` fill seeded
+        in the disc turns these points into lattice points of the fill's mk)."""
+        if not len(self.free_lab):
+            return np.empty(0, dtype=np.int64), np.empty(0, dtype=np.int32)
+        from scipy.spatial import cKDTree
+
+        lat = self.lat
+        r = FREE_CONFLICT * lat.dp
+        base = cell_of(lat.coord(self.free_pos))
+        offs = np.array([(i, j, k) for i in (-1, 0, 1) for j in (-1, 0, 1) for k in (-1, 0, 1)
+                         if lat.dim == 3 or j == 0], dtype=np.int64)
+        cand = (base[:, None, :] + offs[None, :, :]).reshape(-1, 3)
+        cand = np.unique(cand[lat.inside(cand)], axis=0)
+        pos = lat.pmin + cand * lat.dp
+        if lat.dim == 2:
+            pos[:, 1] = lat.pmin[1]
+        d, j = cKDTree(self.free_pos).query(pos, k=1)
+        near = d < r
+        cells = lat.linear(cand[near])
+        order = np.argsort(cells)
+        return cells[order], self.free_lab[j[near]][order]
 
     def points(self):
         """All points: positions (N, 3) and labels (N,), lattice points first in z, y, x order."""

@@ -359,6 +359,8 @@ def fam_fill():
         seedv = 'x="0.1" y="0" z="0.1"'
         fboff = xyz("point", (0.027, -1, 0.033)) + "\n    " + xyz("size", (0.086, 2, 0.064))
         fboff2 = xyz("point", (0.023, -1, 0.037)) + "\n    " + xyz("size", (0.094, 2, 0.056))
+        freedisc = ('<setmkbound mk="1" />\n<setfrdrawmode auto="true" />\n'
+                    + cylinder((0.1, -1, 0.07), (0.1, 1, 0.07), 0.0333) + '\n<setfrdrawmode auto="false" />\n')
         col = lambda z0, h: box("solid", (0, -1, z0), (0.05, 2, h)) + "\n"   # noqa: E731
         cases2.update({
             # faces 0.3 / 0.7 dp off points at dp 0.01 (other offsets at the other dp)
@@ -370,6 +372,10 @@ def fam_fill():
             "fillpoint-fluid-seedfluid": encl + inner + bd3 + fill_el("fillpoint", 'x="0.04" y="0" z="0.04"',
                                                                       "void | fluid"),
             "fillpoint-seed-on-wall": encl + fl1 + fill_el("fillpoint", 'x="0" y="0" z="0.07"', "void"),
+            # a free-drawn disc inside: a void fill leaves out the points within 0.75 dp of its
+            # points, a bound fill seeded in it turns those into lattice points of the new mk
+            "fillpoint-around-free": encl + freedisc + fl1 + fill_el("fillpoint", 'x="0.02" y="0" z="0.02"', "void"),
+            "fillpoint-bound-free": encl + freedisc + fl1 + fill_el("fillpoint", 'x="0.1" y="0" z="0.07"', "bound"),
             # hswl: a boundary lid right above a fluid column adds one dp, a lid a point higher none;
             # a void point splits a column into two runs
             "hswl-lid": fl1 + col(0, 0.1) + '<setmkbound mk="1" />\n' + col(0.11, 0.02),

@@ -189,6 +189,26 @@ def test_fill_border_turns_the_modes_round(case_file):
     assert len(ij(none, mk=1)) == 0                          # the seed is on a void point
 
 
+
+def test_fill_keeps_off_free_points(case_file):
+    # a void fill leaves out the lattice points within 0.75 dp of free points (they hold them)
+    cmds = ('<setmkbound mk="0" />' + box("all", (0, -1, 0), (1, 2, 1))
+            + '<setfrdrawmode auto="true" /><setmkbound mk="1" /><drawcylinder radius="0.2">'
+              '<point x="0.5" y="-1" z="0.5" /><point x="0.5" y="1" z="0.5" /></drawcylinder>'
+              '<setfrdrawmode auto="false" />'
+            + '<setmkfluid mk="0" /><fillpoint x="0.2" y="0" z="0.2"><modefill>void</modefill></fillpoint>')
+    c = load_case(case_file(cmds))
+    p = c.particles
+    disc, fluid = p.pos[p.mk == 11], p.pos[p.mk == 1]
+    assert len(disc) == 1 + sum(math.ceil(2 * math.pi * k) + 1 for k in (1, 2))    # all kept
+    d = np.min(np.linalg.norm(fluid[:, None, :] - disc[None, :, :], axis=2), axis=1)
+    assert d.min() >= 0.75 * 0.1 - 1e-12
+    # the interior points within 0.75 dp of a disc point are not filled (GenCase v5.0 agrees)
+    ik = np.array([(i, k) for i in range(1, 10) for k in range(1, 10)]) * 0.1
+    dd = np.min(np.hypot(ik[:, None, 0] - disc[None, :, 0], ik[:, None, 1] - disc[None, :, 2]), axis=1)
+    held = int(np.sum(dd < 0.075))
+    assert len(fluid) == 81 - held
+
 def test_extrude_2d_diagonal_line(case_file):
     cmds = ('<setmkbound mk="0" /><drawextrude closed="false"><point x="0" y="-1" z="0" />'
             '<point x="1" y="-1" z="1" /><extrude x="0" y="2" z="0" /></drawextrude>')
