@@ -18,7 +18,7 @@ from . import motion as motion_mod
 from .commands import Drawer
 from .gauges import read_gauges
 from .lattice import Lattice
-from .model import (TYPE_FLUID, TYPE_STRUCTURE, Block, Case,
+from .model import (TYPE_FLOATING, TYPE_FLUID, TYPE_STRUCTURE, Block, Case,
                     Constants, Definition, Domain, FlexStrucBody, ParticleSet)
 from .parameters import DOMAIN_FIXED_KEYS, PARAMETER_RANGES, SPECS, defaults
 from .probes import read_probes
@@ -161,7 +161,10 @@ def load_case(path: str, dp: float | None = None, variables=None) -> Case:
     # constants that need the particles
     g = float(np.linalg.norm(cst["gravity"]))
     if cst["hswl_auto"]:
-        hswl = _tallest_fluid_column(pos[fluid], pos[~fluid], definition.dp)
+        # floating bodies count as fluid here (GenCase's depth runs through them), other
+        # boundaries are lids; no fluid at all: 0 (GenCase warns so)
+        wet = fluid | (types == TYPE_FLOATING)
+        hswl = _tallest_fluid_column(pos[wet], pos[~wet], definition.dp) if fluid.any() else 0.0
     else:
         hswl = cst["hswl"]
     dim = lat.dim
@@ -241,7 +244,10 @@ def _tallest_fluid_column(pos, bound_pos, dp):
     top holds a boundary particle (a lid; a boundary below does not count). The largest run wins.
     Measured (docs/gencase-probes.md, Speed of sound): a column of fluid, a void point, fluid
     counts its longer run only; fluid filled up to an enclosure's top wall, or drawn under a
-    boundary box one dp above it, is one dp deeper; a lid one void point higher adds nothing."""
+    boundary box one dp above it, is one dp deeper; a lid one void point higher adds nothing.
+    The caller passes floating particles with the fluid (a floating box on, under or inside a
+    fluid column lengthens its run; alone it is a run of its own) and fixed and moving ones as
+    lids (a moving lid adds one dp, as a fixed one)."""
     if not len(pos):
         return 0.0
     # lattice indices counted from the lowest particle: neighbours differ by one whatever the

@@ -384,6 +384,20 @@ def fam_fill():
         })
         for v, cmd in cases2.items():
             yield name_of("fill", v, 2, dp), 2, dp, case_xml(cmd, dim=2, dp=dp)
+        # hswl with floating and moving bodies (mk 1): a floating body counts as fluid, a moving
+        # one is a lid as a fixed one
+        floating = '<floatings>\n    <floating mkbound="1">\n        <massbody value="0.5" />\n    </floating>\n</floatings>'
+        motion = ('<motion>\n    <objreal ref="1">\n        <begin mov="1" start="0" />\n'
+                  '        <mvrect id="1" duration="1">\n            <vel x="0" y="0" z="0" />\n'
+                  '        </mvrect>\n    </objreal>\n</motion>')
+        bodies = {
+            "hswl-floating-on-fluid": (fl1 + col(0, 0.1) + '<setmkbound mk="1" />\n' + col(0.11, 0.02), floating),
+            "hswl-floating-alone": ('<setmkbound mk="1" />\n' + col(0, 0.1), floating),
+            "hswl-moving-lid": (fl1 + col(0, 0.1) + '<setmkbound mk="1" />\n' + col(0.11, 0.02), motion),
+        }
+        for v, (cmd, extra) in bodies.items():
+            xml = case_xml(cmd, dim=2, dp=dp).replace("    </casedef>", textwrap.indent(extra, " " * 8) + "\n    </casedef>")
+            yield name_of("fill", v, 2, dp), 2, dp, xml
         p3, s3 = BOX3
         encl3 = '<setmkbound mk="0" />\n' + box("all", p3, s3) + "\n"
         seed3 = 'x="0.05" y="0.04" z="0.03"'
