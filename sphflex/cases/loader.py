@@ -164,7 +164,7 @@ def load_case(path: str, dp: float | None = None, variables=None) -> Case:
         # floating bodies count as fluid here (GenCase's depth runs through them), other
         # boundaries are lids; no fluid at all: 0 (GenCase warns so)
         wet = fluid | (types == TYPE_FLOATING)
-        hswl = _tallest_fluid_column(pos[wet], pos[~wet], definition.dp) if fluid.any() else 0.0
+        hswl = _tallest_fluid_column(pos[wet], pos[~wet], definition.dp, lat.pmin) if fluid.any() else 0.0
     else:
         hswl = cst["hswl"]
     dim = lat.dim
@@ -236,7 +236,7 @@ def _replace(case, **kw):
 
 
 # -- sections ----------------------------------------------------------------------------------
-def _tallest_fluid_column(pos, bound_pos, dp):
+def _tallest_fluid_column(pos, bound_pos, dp, origin):
     """GenCase's automatic hswl ("Maximum depth"): the tallest unbroken vertical run of fluid.
 
     In each lattice column (the same x, y) the fluid particles form runs of consecutive points;
@@ -247,13 +247,14 @@ def _tallest_fluid_column(pos, bound_pos, dp):
     boundary box one dp above it, is one dp deeper; a lid one void point higher adds nothing.
     The caller passes floating particles with the fluid (a floating box on, under or inside a
     fluid column lengthens its run; alone it is a run of its own) and fixed and moving ones as
-    lids (a moving lid adds one dp, as a fixed one)."""
+    lids (a moving lid adds one dp, as a fixed one). Free-drawn particles take the nearest
+    lattice point (measured: a free disc whose lowest point is 0.3 or 0.45 dp above the point over
+    a column's top is its lid, 0.67 dp above is not)."""
     if not len(pos):
         return 0.0
-    # lattice indices counted from the lowest particle: neighbours differ by one whatever the
-    # lattice's offset (x / dp alone could round two columns half a dp off together)
-    origin = pos.min(axis=0) if not len(bound_pos) else np.minimum(pos.min(axis=0), bound_pos.min(axis=0))
-    ijk = np.round((pos - origin) / dp).astype(np.int64)
+    # lattice indices from the lattice's origin (``origin``: pointmin)
+    origin = np.asarray(origin, dtype=np.float64)
+    ijk = np.floor((pos - origin) / dp + 0.5).astype(np.int64)
     order = np.lexsort((ijk[:, 2], ijk[:, 1], ijk[:, 0]))
     ijk, z = ijk[order], pos[order, 2]
     start = np.ones(len(ijk), dtype=bool)
@@ -263,7 +264,9 @@ def _tallest_fluid_column(pos, bound_pos, dp):
     last = np.append(first[1:], len(ijk)) - 1
     depth = z[last] - z[first]
     if len(bound_pos):
-        bijk = np.round((bound_pos - origin) / dp).astype(np.int64)
+        bijk = np.floor((bound_pos - origin) / dp + 0.5).astype(np.int64)
+        low = np.minimum(ijk.min(axis=0), bijk.min(axis=0))
+        ijk, bijk = ijk - low, bijk - low
         span = np.maximum(ijk.max(axis=0), bijk.max(axis=0)) + 2
         key = lambda a: (a[:, 0] * span[1] + a[:, 1]) * span[2] + a[:, 2]   # noqa: E731
         above = ijk[last] + np.array([0, 0, 1])
