@@ -386,7 +386,8 @@ def fam_fill():
             yield name_of("fill", v, 2, dp), 2, dp, case_xml(cmd, dim=2, dp=dp)
         # hswl with floating and moving bodies (mk 1): a floating body counts as fluid, a moving
         # one is a lid as a fixed one
-        floating = '<floatings>\n    <floating mkbound="1">\n        <massbody value="0.5" />\n    </floating>\n</floatings>'
+        floating = ('<floatings>\n    <floating mkbound="1">\n        <massbody value="0.5" />\n'
+                    '    </floating>\n</floatings>')
         motion = ('<motion>\n    <objreal ref="1">\n        <begin mov="1" start="0" />\n'
                   '        <mvrect id="1" duration="1">\n            <vel x="0" y="0" z="0" />\n'
                   '        </mvrect>\n    </objreal>\n</motion>')
@@ -396,7 +397,8 @@ def fam_fill():
             "hswl-moving-lid": (fl1 + col(0, 0.1) + '<setmkbound mk="1" />\n' + col(0.11, 0.02), motion),
         }
         for v, (cmd, extra) in bodies.items():
-            xml = case_xml(cmd, dim=2, dp=dp).replace("    </casedef>", textwrap.indent(extra, " " * 8) + "\n    </casedef>")
+            xml = case_xml(cmd, dim=2, dp=dp).replace("    </casedef>",
+                                                      textwrap.indent(extra, " " * 8) + "\n    </casedef>")
             yield name_of("fill", v, 2, dp), 2, dp, xml
         p3, s3 = BOX3
         encl3 = '<setmkbound mk="0" />\n' + box("all", p3, s3) + "\n"
@@ -590,7 +592,8 @@ def fam_free():
         yield name_of("free", "disc-over-box", 2, dp), 2, dp, case_xml(
             '<setmkfluid mk="1" />\n' + box("solid", (0, -1, 0), (0.2, 2, 0.2)) + '\n<setmkbound mk="0" />\n'
             '<setfrdrawmode auto="true" />\n' + disc + '\n<setfrdrawmode auto="false" />', dim=2, dp=dp)
-        fr = lambda c: '<setmkbound mk="0" />\n<setfrdrawmode auto="true" />\n' + c + '\n<setfrdrawmode auto="false" />'  # noqa: E731
+        def fr(c):
+            return '<setmkbound mk="0" />\n<setfrdrawmode auto="true" />\n' + c + '\n<setfrdrawmode auto="false" />'
         # a radius of at most 0.75 dp draws the centre only (0.7 dp at dp 0.01)
         yield name_of("free", "disc-tiny", 2, dp), 2, dp, case_xml(
             fr(cylinder((0.1234, -1, 0.1111), (0.1234, 1, 0.1111), 0.007)), dim=2, dp=dp)
