@@ -164,7 +164,8 @@ def load_case(path: str, dp: float | None = None, variables=None) -> Case:
         # floating bodies count as fluid here (GenCase's depth runs through them), other
         # boundaries are lids; no fluid at all: 0 (GenCase warns so)
         wet = fluid | (types == TYPE_FLOATING)
-        hswl = _tallest_fluid_column(pos[wet], pos[~wet], definition.dp, lat.pmin) if fluid.any() else 0.0
+        hswl = (_tallest_fluid_column(pos[wet], pos[~wet], definition.dp, lat.pmin, lat.dim)
+                if fluid.any() else 0.0)
     else:
         hswl = cst["hswl"]
     dim = lat.dim
@@ -236,42 +237,71 @@ def _replace(case, **kw):
 
 
 # -- sections ----------------------------------------------------------------------------------
-def _tallest_fluid_column(pos, bound_pos, dp, origin):
+def _grid_cells(pos, dp, origin, plane2d):
+    """The lattice points a set of particles stands for in GenCase's grid: a lattice particle its
+    own point, a free-drawn (off-lattice) one every lattice point closer than the conflict
+    distance to it (the points it holds, as in fills)."""
+    from .lattice import FREE_CONFLICT
+
+    rel = (pos - origin) / dp
+    ijk = np.floor(rel + 0.5).astype(np.int64)
+    free = np.any(np.abs(rel - ijk) > 1e-6, axis=1)
+    if not free.any():
+        return ijk                  # one particle per lattice point
+    from scipy.spatial import cKDTree
+
+    offs = np.array([(a, b, c) for a in (-1, 0, 1) for b in (-1, 0, 1) for c in (-1, 0, 1)], dtype=np.int64)
+    if plane2d:
+        offs = offs[offs[:, 1] == 0]
+    cand = (ijk[free][:, None, :] + offs[None, :, :]).reshape(-1, 3)
+    d, _ = cKDTree(rel[free]).query(cand.astype(np.float64))
+    out = np.concatenate([ijk[~free], cand[d < FREE_CONFLICT]])
+    # unique rows through one integer key per point (np.unique(axis=0) is slow on millions)
+    low = out.min(axis=0)
+    span = out.max(axis=0) - low + 1
+    key = ((out[:, 2] - low[2]) * span[1] + (out[:, 1] - low[1])) * span[0] + (out[:, 0] - low[0])
+    _, first = np.unique(key, return_index=True)
+    return out[first]
+
+
+def _tallest_fluid_column(pos, bound_pos, dp, origin, dim=3):
     """GenCase's automatic hswl ("Maximum depth"): the tallest unbroken vertical run of fluid.
 
-    In each lattice column (the same x, y) the fluid particles form runs of consecutive points;
-    a run's depth is its top minus its bottom particle, one dp more when the point just above its
-    top holds a boundary particle (a lid; a boundary below does not count). The largest run wins.
+    In each lattice column (the same x, y) the fluid points form runs of consecutive points; a
+    run's depth is its top minus its bottom point, one dp more when the point just above its top
+    holds a boundary particle (a lid; a boundary below does not count). The largest run wins.
     Measured (docs/gencase-probes.md, Speed of sound): a column of fluid, a void point, fluid
     counts its longer run only; fluid filled up to an enclosure's top wall, or drawn under a
     boundary box one dp above it, is one dp deeper; a lid one void point higher adds nothing.
     The caller passes floating particles with the fluid (a floating box on, under or inside a
     fluid column lengthens its run; alone it is a run of its own) and fixed and moving ones as
-    lids (a moving lid adds one dp, as a fixed one). Free-drawn particles take the nearest
-    lattice point (measured: a free disc whose lowest point is 0.3 or 0.45 dp above the point over
-    a column's top is its lid, 0.67 dp above is not)."""
+    lids (a moving lid adds one dp, as a fixed one).
+
+    Free-drawn particles stand for the lattice points they hold (:func:`_grid_cells`). Measured:
+    the depths of 10 free-drawn fluid discs (radius 2.5 to 6.3 dp) fit a hold radius of
+    0.74-0.76 dp and no other rule tried; a free-drawn boundary disc over a fluid box is its lid
+    when one of its points is within 0.731 dp of the point over the box's top, not at 0.768 dp."""
     if not len(pos):
         return 0.0
-    # lattice indices from the lattice's origin (``origin``: pointmin)
     origin = np.asarray(origin, dtype=np.float64)
-    ijk = np.floor((pos - origin) / dp + 0.5).astype(np.int64)
+    ijk = _grid_cells(pos, dp, origin, dim == 2)
     order = np.lexsort((ijk[:, 2], ijk[:, 1], ijk[:, 0]))
-    ijk, z = ijk[order], pos[order, 2]
+    ijk = ijk[order]
     start = np.ones(len(ijk), dtype=bool)
     start[1:] = ((ijk[1:, 0] != ijk[:-1, 0]) | (ijk[1:, 1] != ijk[:-1, 1])
                  | (ijk[1:, 2] != ijk[:-1, 2] + 1))
     first = np.flatnonzero(start)
     last = np.append(first[1:], len(ijk)) - 1
-    depth = z[last] - z[first]
+    cells = (ijk[last, 2] - ijk[first, 2]).astype(np.float64)
     if len(bound_pos):
-        bijk = np.floor((bound_pos - origin) / dp + 0.5).astype(np.int64)
+        bijk = _grid_cells(bound_pos, dp, origin, dim == 2)
         low = np.minimum(ijk.min(axis=0), bijk.min(axis=0))
         ijk, bijk = ijk - low, bijk - low
         span = np.maximum(ijk.max(axis=0), bijk.max(axis=0)) + 2
         key = lambda a: (a[:, 0] * span[1] + a[:, 1]) * span[2] + a[:, 2]   # noqa: E731
         above = ijk[last] + np.array([0, 0, 1])
-        depth = np.where(np.isin(key(above), key(bijk)), depth + dp, depth)
-    return float(depth.max())
+        cells = np.where(np.isin(key(above), key(bijk)), cells + 1, cells)
+    return float(cells.max() * dp)
 
 
 CONSTANT_TAGS = {"lattice", "gravity", "rhop0", "rhopgradient", "hswl", "gamma", "speedsystem",

@@ -599,10 +599,15 @@ def fam_free():
             fr(cylinder((0.1234, -1, 0.1111), (0.1234, 1, 0.1111), 0.007)), dim=2, dp=dp)
         # hswl: a free disc just above a fluid box's top is its lid when its lowest point's nearest
         # lattice point is the one over the top (0.45 dp above it at dp 0.01), not at 0.67 dp
-        for v, zc in (("disc-lid-near", 0.1478), ("disc-lid-far", 0.15)):
+        for v, zc in (("disc-lid-near", 0.1478), ("disc-lid-half", 0.1483), ("disc-lid-far", 0.15)):
             yield name_of("free", v, 2, dp), 2, dp, case_xml(
                 '<setmkfluid mk="1" />\n' + box("solid", (0, -1, 0), (0.2, 2, 0.1)) + "\n<setmkbound mk=\"1\" />\n"
                 + fr(cylinder((0.1, -1, zc), (0.1, 1, zc), 0.0333)), dim=2, dp=dp)
+        # hswl of free-drawn fluid: each free point stands for the lattice points within 0.75 dp
+        for v, r in (("disc-fluid", 0.0333), ("disc-fluid-wide", 0.034)):
+            yield name_of("free", v, 2, dp), 2, dp, case_xml(
+                '<setmkfluid mk="1" />\n<setfrdrawmode auto="true" />\n'
+                + cylinder((0.1234, -1, 0.1), (0.1234, 1, 0.1), r) + '\n<setfrdrawmode auto="false" />', dim=2, dp=dp)
         # 3-D: equal axial steps (a length of no whole dp), where the rings start (axis z, oblique)
         for v, (p1, p2, r) in {"cyl3d-z": ((0.1, 0.1, 0.02), (0.1, 0.1, 0.075), 0.0333),
                                "cyl3d-x-reversed": ((0.075, 0.1, 0.1), (0.02, 0.1, 0.1), 0.0333),
