@@ -372,8 +372,54 @@ def fam_fill():
                                 + '<setdrawmode mode="full" />\n' + fl1
                                 + fill_el("fillpoint", 'x="0.12" y="0" z="0.12"', "void"),
         }
+        # inside the enclosure: a fluid box (mk 0) and a boundary box (mk 1) for the mode rules
+        inner = ('<setmkfluid mk="0" />\n' + box("solid", (0.02, -1, 0.02), (0.05, 2, 0.04)) + "\n"
+                 + '<setmkbound mk="1" />\n' + box("solid", (0.12, -1, 0.02), (0.04, 2, 0.04)) + "\n")
+        bd3 = '<setmkbound mk="3" />\n'
+        seedv = 'x="0.1" y="0" z="0.1"'
+        fboff = xyz("point", (0.027, -1, 0.033)) + "\n    " + xyz("size", (0.086, 2, 0.064))
+        fboff2 = xyz("point", (0.023, -1, 0.037)) + "\n    " + xyz("size", (0.094, 2, 0.056))
+        freedisc = ('<setmkbound mk="1" />\n<setfrdrawmode auto="true" />\n'
+                    + cylinder((0.1, -1, 0.07), (0.1, 1, 0.07), 0.0333) + '\n<setfrdrawmode auto="false" />\n')
+        col = lambda z0, h: box("solid", (0, -1, z0), (0.05, 2, h)) + "\n"   # noqa: E731
+        cases2.update({
+            # faces 0.3 / 0.7 dp off points at dp 0.01 (other offsets at the other dp)
+            "fillbox-offfaces": encl + fl1 + fill_el("fillbox", 'x="0.07" y="0" z="0.07"', "void", fboff),
+            "fillbox-offfaces2": encl + fl1 + fill_el("fillbox", 'x="0.07" y="0" z="0.07"', "void", fboff2),
+            "fillbox-border-inner": encl + inner + bd3 + fill_el("fillbox", seedv, "border", fb),
+            "fillpoint-border-fluid": encl + inner + bd3 + fill_el("fillpoint", seedv, "border | fluid"),
+            "fillpoint-void-bound": encl + inner + bd3 + fill_el("fillpoint", seedv, "void | bound"),
+            "fillpoint-fluid-seedfluid": encl + inner + bd3 + fill_el("fillpoint", 'x="0.04" y="0" z="0.04"',
+                                                                      "void | fluid"),
+            "fillpoint-seed-on-wall": encl + fl1 + fill_el("fillpoint", 'x="0" y="0" z="0.07"', "void"),
+            # a free-drawn disc inside: a void fill leaves out the points within 0.75 dp of its
+            # points, a bound fill seeded in it turns those into lattice points of the new mk
+            "fillpoint-around-free": encl + freedisc + fl1 + fill_el("fillpoint", 'x="0.02" y="0" z="0.02"', "void"),
+            "fillpoint-bound-free": encl + freedisc + fl1 + fill_el("fillpoint", 'x="0.1" y="0" z="0.07"', "bound"),
+            # hswl: a boundary lid right above a fluid column adds one dp, a lid a point higher none;
+            # a void point splits a column into two runs
+            "hswl-lid": fl1 + col(0, 0.1) + '<setmkbound mk="1" />\n' + col(0.11, 0.02),
+            "hswl-lid-gap": fl1 + col(0, 0.1) + '<setmkbound mk="1" />\n' + col(0.12, 0.02),
+            "hswl-split-column": fl1 + col(0, 0.05) + col(0.08, 0.03),
+        })
         for v, cmd in cases2.items():
             yield name_of("fill", v, 2, dp), 2, dp, case_xml(cmd, dim=2, dp=dp)
+        # hswl with floating and moving bodies (mk 1): a floating body counts as fluid, a moving
+        # one is a lid as a fixed one
+        floating = ('<floatings>\n    <floating mkbound="1">\n        <massbody value="0.5" />\n'
+                    '    </floating>\n</floatings>')
+        motion = ('<motion>\n    <objreal ref="1">\n        <begin mov="1" start="0" />\n'
+                  '        <mvrect id="1" duration="1">\n            <vel x="0" y="0" z="0" />\n'
+                  '        </mvrect>\n    </objreal>\n</motion>')
+        bodies = {
+            "hswl-floating-on-fluid": (fl1 + col(0, 0.1) + '<setmkbound mk="1" />\n' + col(0.11, 0.02), floating),
+            "hswl-floating-alone": ('<setmkbound mk="1" />\n' + col(0, 0.1), floating),
+            "hswl-moving-lid": (fl1 + col(0, 0.1) + '<setmkbound mk="1" />\n' + col(0.11, 0.02), motion),
+        }
+        for v, (cmd, extra) in bodies.items():
+            xml = case_xml(cmd, dim=2, dp=dp).replace("    </casedef>",
+                                                      textwrap.indent(extra, " " * 8) + "\n    </casedef>")
+            yield name_of("fill", v, 2, dp), 2, dp, xml
         p3, s3 = BOX3
         encl3 = '<setmkbound mk="0" />\n' + box("all", p3, s3) + "\n"
         seed3 = 'x="0.05" y="0.04" z="0.03"'
@@ -591,6 +637,27 @@ def fam_free():
         yield name_of("free", "disc-over-box", 2, dp), 2, dp, case_xml(
             '<setmkfluid mk="1" />\n' + box("solid", (0, -1, 0), (0.2, 2, 0.2)) + '\n<setmkbound mk="0" />\n'
             '<setfrdrawmode auto="true" />\n' + disc + '\n<setfrdrawmode auto="false" />', dim=2, dp=dp)
+        def fr(c):
+            return '<setmkbound mk="0" />\n<setfrdrawmode auto="true" />\n' + c + '\n<setfrdrawmode auto="false" />'
+        # a radius of at most 0.75 dp draws the centre only (0.7 dp at dp 0.01)
+        yield name_of("free", "disc-tiny", 2, dp), 2, dp, case_xml(
+            fr(cylinder((0.1234, -1, 0.1111), (0.1234, 1, 0.1111), 0.007)), dim=2, dp=dp)
+        # hswl: a free disc just above a fluid box's top is its lid when its lowest point's nearest
+        # lattice point is the one over the top (0.45 dp above it at dp 0.01), not at 0.67 dp
+        for v, zc in (("disc-lid-near", 0.1478), ("disc-lid-half", 0.1483), ("disc-lid-far", 0.15)):
+            yield name_of("free", v, 2, dp), 2, dp, case_xml(
+                '<setmkfluid mk="1" />\n' + box("solid", (0, -1, 0), (0.2, 2, 0.1)) + "\n<setmkbound mk=\"1\" />\n"
+                + fr(cylinder((0.1, -1, zc), (0.1, 1, zc), 0.0333)), dim=2, dp=dp)
+        # hswl of free-drawn fluid: each free point stands for the lattice points within 0.75 dp
+        for v, r in (("disc-fluid", 0.0333), ("disc-fluid-wide", 0.034)):
+            yield name_of("free", v, 2, dp), 2, dp, case_xml(
+                '<setmkfluid mk="1" />\n<setfrdrawmode auto="true" />\n'
+                + cylinder((0.1234, -1, 0.1), (0.1234, 1, 0.1), r) + '\n<setfrdrawmode auto="false" />', dim=2, dp=dp)
+        # 3-D: equal axial steps (a length of no whole dp), where the rings start (axis z, oblique)
+        for v, (p1, p2, r) in {"cyl3d-z": ((0.1, 0.1, 0.02), (0.1, 0.1, 0.075), 0.0333),
+                               "cyl3d-x-reversed": ((0.075, 0.1, 0.1), (0.02, 0.1, 0.1), 0.0333),
+                               "cyl3d-oblique": ((0.05, 0.06, 0.07), (0.1, 0.09, 0.12), 0.0233)}.items():
+            yield name_of("free", v, 3, dp), 3, dp, case_xml(fr(cylinder(p1, p2, r)), dim=3, dp=dp)
 
 
 def fam_refused():
@@ -1023,11 +1090,16 @@ def _diff_free(rf, rfl, of, ofl):
     from scipy.spatial import cKDTree
 
     t = cKDTree(of)
-    d, j = t.query(rf, distance_upper_bound=FREE_TOL)
+    # a few candidates per point: free drawing writes some points twice (a ring's closing point),
+    # and each copy must pair with its own copy
+    k = min(8, len(of))
+    d, j = t.query(rf, k=k, distance_upper_bound=FREE_TOL)
+    d, j = np.asarray(d).reshape(len(rf), k), np.asarray(j).reshape(len(rf), k)
     used = set()
     missing = wrong = 0
-    for a, (dist, b) in enumerate(zip(d, j)):
-        if not np.isfinite(dist) or b in used:
+    for a in range(len(rf)):
+        b = next((int(jb) for db, jb in zip(d[a], j[a]) if np.isfinite(db) and int(jb) not in used), None)
+        if b is None:
             missing += 1
             continue
         used.add(b)

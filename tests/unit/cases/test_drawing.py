@@ -109,6 +109,37 @@ def test_free_drawn_cylinder_rings(case_file):
     assert np.any(np.isclose(top[:, 0], 1) & np.isclose(top[:, 2], 1.5))   # rings start at +z
 
 
+
+def test_free_drawn_cylinder_rings_off_whole_dp(case_file):
+    # r = 0.33 = 3.3 dp: ceil(3.3) = 4 rings at k * 0.0825, ring k with ceil(2 pi k 0.825) arcs
+    # (GenCase v5.0's rule, measured on the free_disc probe cases and exploration radii)
+    cmds = ('<setfrdrawmode auto="true" /><setmkbound mk="0" /><drawcylinder radius="0.33">'
+            '<point x="1.03" y="-1" z="1.07" /><point x="1.03" y="1" z="1.07" /></drawcylinder>')
+    c = load_case(case_file(cmds))
+    assert c.np == 1 + sum(math.ceil(2 * math.pi * k * 0.825) + 1 for k in range(1, 5))
+    r = np.hypot(c.particles.pos[:, 0] - 1.03, c.particles.pos[:, 2] - 1.07)
+    np.testing.assert_allclose(np.unique(np.round(r, 9)), [0, 0.0825, 0.165, 0.2475, 0.33])
+
+
+def test_free_drawn_cylinder_3d_layers_and_start(case_file):
+    # along z: ceil(0.25 / 0.1) = 3 equal steps, 4 layers from z = 1 to 1.25; the rings start on +x
+    cmds = ('<setfrdrawmode auto="true" /><setmkbound mk="0" /><drawcylinder radius="0.2">'
+            '<point x="1" y="1" z="1" /><point x="1" y="1" z="1.25" /></drawcylinder>')
+    c = load_case(case_file(cmds, pmin=(-1, -1, -1), pmax=(3, 3, 3)))
+    p = c.particles.pos
+    np.testing.assert_allclose(np.unique(np.round(p[:, 2], 9)), 1 + np.arange(4) * 0.25 / 3)
+    per_layer = 1 + sum(math.ceil(2 * math.pi * k) + 1 for k in (1, 2))
+    assert c.np == 4 * per_layer
+    start = p[np.isclose(p[:, 2], 1) & np.isclose(p[:, 0], 1.2) & np.isclose(p[:, 1], 1)]
+    assert len(start) == 2                                # +x, written twice (start and close)
+
+
+def test_free_drawn_cylinder_tiny_radius_is_its_centre(case_file):
+    # a radius of at most 0.75 dp draws the centre only (GenCase: 0.75 dp one point, 0.751 dp a ring)
+    cmds = ('<setfrdrawmode auto="true" /><setmkbound mk="0" /><drawcylinder radius="0.07">'
+            '<point x="1.03" y="-1" z="1.07" /><point x="1.03" y="1" z="1.07" /></drawcylinder>')
+    assert load_case(case_file(cmds)).np == 1
+
 def test_free_points_replace_lattice_points_nearby(case_file):
     cmds = ('<setmkfluid mk="0" />' + box("solid", (0, -1, 0), (2, 2, 2))
             + '<setfrdrawmode auto="true" /><setmkbound mk="0" /><drawcylinder radius="0.5">'
@@ -130,24 +161,56 @@ def fill_walls(fill_box):
 def test_fillbox_floods_inside_walls(case_file):
     c = load_case(case_file(fill_walls('<point x="-0.5" y="-1" z="-0.5" /><size x="2" y="2" z="1.2" />')))
     fluid = ij(c, mk=1)
-    assert len(fluid) == 9 * 7                           # x 0.1..0.9, z 0.1..0.7
-    assert fluid[:, 0].min() == 11 and fluid[:, 2].max() == 17
+    # the points strictly inside the fill box: x 0.1..0.9, z 0.1..0.6 (z = 0.7 is on its top
+    # face); GenCase v5.0 fills these 54 (checked with the same case plus setdrawmode full)
+    assert len(fluid) == 9 * 6
+    assert fluid[:, 0].min() == 11 and fluid[:, 2].max() == 16
 
 
 def test_fillbox_leaks_over_open_walls(case_file):
     c = load_case(case_file(fill_walls('<point x="-0.5" y="-1" z="-0.5" /><size x="2" y="2" z="2" />')))
     fluid = ij(c, mk=1)
-    assert fluid[:, 0].min() == 5                        # went over the wall tops, outside the tank
-    assert len(fluid) == 21 * 21 - 31
+    assert fluid[:, 0].min() == 6                        # went over the wall tops, outside the tank
+    assert len(fluid) == 19 * 19 - 31                    # strictly inside the box (GenCase: 330)
 
 
-def test_fill_seed_on_wall_is_an_error(case_file):
-    from sphflex.errors import CaseError
+def test_fill_seed_on_wall_fills_nothing(case_file):
+    # GenCase v5.0 draws nothing when the seed is on a point the fill mode does not fill (here a
+    # wall, mode void), and gives no error: exploration cases of docs/gencase-probes.md, "Fills"
     cmds = fill_walls('<point x="-0.5" y="-1" z="-0.5" /><size x="2" y="2" z="1" />').replace(
         'fillbox x="0.5" y="0" z="0.5"', 'fillbox x="0.5" y="0" z="0"')
-    with pytest.raises(CaseError, match="seed point"):
-        load_case(case_file(cmds))
+    assert len(ij(load_case(case_file(cmds)), mk=1)) == 0
 
+
+def test_fill_border_turns_the_modes_round(case_file):
+    # 'border' alone fills every point inside the fill box; 'void | border' fills the points
+    # that are not void (GenCase's rule: the kinds listed with border are where the fill stops)
+    box_el = '<point x="-0.5" y="-1" z="-0.5" /><size x="2" y="2" z="1.2" />'
+    every = load_case(case_file(fill_walls(box_el).replace("<modefill>void", "<modefill>border")))
+    assert len(ij(every, mk=1)) == 19 * 11                 # the walls inside the box too (GenCase: 209)
+    none = load_case(case_file(fill_walls(box_el).replace("<modefill>void", "<modefill>void | border")))
+    assert len(ij(none, mk=1)) == 0                          # the seed is on a void point
+
+
+
+def test_fill_keeps_off_free_points(case_file):
+    # a void fill leaves out the lattice points within 0.75 dp of free points (they hold them)
+    cmds = ('<setmkbound mk="0" />' + box("all", (0, -1, 0), (1, 2, 1))
+            + '<setfrdrawmode auto="true" /><setmkbound mk="1" /><drawcylinder radius="0.2">'
+              '<point x="0.5" y="-1" z="0.5" /><point x="0.5" y="1" z="0.5" /></drawcylinder>'
+              '<setfrdrawmode auto="false" />'
+            + '<setmkfluid mk="0" /><fillpoint x="0.2" y="0" z="0.2"><modefill>void</modefill></fillpoint>')
+    c = load_case(case_file(cmds))
+    p = c.particles
+    disc, fluid = p.pos[p.mk == 11], p.pos[p.mk == 1]
+    assert len(disc) == 1 + sum(math.ceil(2 * math.pi * k) + 1 for k in (1, 2))    # all kept
+    d = np.min(np.linalg.norm(fluid[:, None, :] - disc[None, :, :], axis=2), axis=1)
+    assert d.min() >= 0.75 * 0.1 - 1e-12
+    # the interior points within 0.75 dp of a disc point are not filled (GenCase v5.0 agrees)
+    ik = np.array([(i, k) for i in range(1, 10) for k in range(1, 10)]) * 0.1
+    dd = np.min(np.hypot(ik[:, None, 0] - disc[None, :, 0], ik[:, None, 1] - disc[None, :, 2]), axis=1)
+    held = int(np.sum(dd < 0.075))
+    assert len(fluid) == 81 - held
 
 def test_extrude_2d_diagonal_line(case_file):
     cmds = ('<setmkbound mk="0" /><drawextrude closed="false"><point x="0" y="-1" z="0" />'
