@@ -97,6 +97,8 @@ def gencase(case, outdir, dp, variables, no_vtk):
     t0 = time.perf_counter()
     with output_errors(outdir, within=outdir):
         c, files = generate(case, outdir, dp=dp, variables=list(variables), vtk=not no_vtk)
+    for w in c.warnings:
+        click.echo(f"sphflex: warning: {w}", err=True)
     click.echo(summary_table(c))
     click.echo("")
     for f in files:
@@ -117,6 +119,8 @@ def check(case, dp, variables, as_json):
     from .gencase import report_json, report_text
 
     c = load_case(case, dp=dp, variables=list(variables))
+    for w in c.warnings:
+        click.echo(f"sphflex: warning: {w}", err=True)
     click.echo(report_json(c) if as_json else report_text(c))
     check_runnable(c)       # what `sphflex run` would refuse: one line, exit 2, after the report
 

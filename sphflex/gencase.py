@@ -101,6 +101,7 @@ def check_report(case) -> dict:
         "special": sorted(case.special),
         "variables": d["variables"],
         "effects": d["effects"],
+        "warnings": list(case.warnings),
         "accepted_without_effect": run_notes(case),
         "cannot_run": [str(e) for e in run_problems(case)],
     }

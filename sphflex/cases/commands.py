@@ -75,6 +75,7 @@ class Drawer:
         self.lists = {}
         self.depth = 0
         self.drawn = []    # (line, command, number of points drawn) for the log
+        self.warnings = []  # draws that GenCase silently skips (Case.warnings)
 
     # -- entry -----------------------------------------------------------------------------
     def run_commands(self, commands_el):
@@ -304,6 +305,13 @@ class Drawer:
         """Paint the current mk (or void) on cells / free points; count what was drawn.
         ``box``: the cells are a solid axis-aligned box (lo, hi), whose faces the canvas keeps."""
         if not self.st.draw_points:
+            return
+        if self.st.kind is None:
+            # no <setmk...> yet (or since <resetdraw/>): GenCase draws nothing and says nothing
+            # (probe cases state_resetdraw-mk_2d); sphflex does the same and warns
+            self.warnings.append(f"{self.r.where(el)}: draws nothing: no <setmkfluid>, <setmkbound> "
+                                 "or <setmkvoid> before it (GenCase skips it too)")
+            self.drawn.append((el.sourceline, el.tag, 0))
             return
         label = self.label(el)
         n = 0

@@ -220,7 +220,7 @@ def load_case(path: str, dp: float | None = None, variables=None) -> Case:
         domain=domain, blocks=tuple(blocks), motion=tuple(motions), flexstrucs=tuple(flexstrucs),
         initials=tuple(initials), floatings=tuple(floatings), special=special, normals=normals,
         variables={k: v for k, v in r.variables.items()}, effects=(), xml=text, particles=particles,
-        parameter_lines=param_lines)
+        parameter_lines=param_lines, warnings=tuple(drawer.warnings))
     from .effects import scene_effects
 
     return _replace(case, effects=tuple(scene_effects(case)))

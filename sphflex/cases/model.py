@@ -178,6 +178,9 @@ class Case:
     particles: ParticleSet | None = field(default=None, compare=False, repr=False)
     #: line of each ``<parameter key=...>`` given in the file, for messages (empty for old files)
     parameter_lines: dict = field(default_factory=dict)
+    #: what GenCase would do silently and a user most likely did not mean (``file:line: message``),
+    #: printed by ``sphflex gencase`` and ``sphflex check``
+    warnings: tuple = ()
 
     # -- queries ---------------------------------------------------------------------------
     def block(self, mk: int) -> Block:
@@ -194,9 +197,9 @@ class Case:
     def to_dict(self) -> dict:
         d = {}
         for f in fields(self):
-            # parameter_lines only place messages; left out so that a checkpoint's fingerprint (a hash
-            # of this dict) does not change with them
-            if f.name in ("particles", "xml", "parameter_lines"):
+            # parameter_lines and warnings are only messages; left out so that a checkpoint's
+            # fingerprint (a hash of this dict) does not change with them
+            if f.name in ("particles", "xml", "parameter_lines", "warnings"):
                 continue
             d[f.name] = _jsonable(getattr(self, f.name))
         return d

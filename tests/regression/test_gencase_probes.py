@@ -131,12 +131,6 @@ KNOWN_MISMATCHES = {
         "sphflex refuses <drawtriangle>; GenCase draws it",
     "refused_drawtriangle_2d_dp0.0137":
         "sphflex refuses <drawtriangle>; GenCase draws it",
-    "state_resetdraw-mk_2d_dp0.008":
-        "a draw with no mk after resetdraw: GenCase draws nothing, sphflex refuses the case (nothing to draw with)",
-    "state_resetdraw-mk_2d_dp0.01":
-        "a draw with no mk after resetdraw: GenCase draws nothing, sphflex refuses the case (nothing to draw with)",
-    "state_resetdraw-mk_2d_dp0.0137":
-        "a draw with no mk after resetdraw: GenCase draws nothing, sphflex refuses the case (nothing to draw with)",
 }
 
 

@@ -260,10 +260,13 @@ def test_inactive_points_then_reset(case_file):
     lists = '<list name="Shapes"><setactive drawpoints="0" />' + box("solid", (0, -1, 0), (1, 2, 1)) + '<resetdraw /></list>'
     cmds = '<setmkfluid mk="0" /><runlist name="Shapes" /><setmkfluid mk="0" />' + box("solid", (0, -1, 0), (0.5, 2, 0.5))
     assert load_case(case_file(cmds, lists=lists)).np == 16
-    # the mk is forgotten too: GenCase then draws nothing, sphflex says so
-    cmds = '<setmkfluid mk="0" /><runlist name="Shapes" />' + box("solid", (0, -1, 0), (0.5, 2, 0.5))
-    with pytest.raises(CaseError, match="nothing to draw with"):
-        load_case(case_file(cmds, lists=lists))
+    # the mk is forgotten too: GenCase then skips the next draw silently; sphflex skips it and warns
+    cmds = ('<setmkfluid mk="0" /><runlist name="Shapes" />' + box("solid", (0, -1, 0), (0.5, 2, 0.5))
+            + '<setmkbound mk="0" />' + box("solid", (0, -1, 0), (0.3, 2, 0.3)))
+    case = load_case(case_file(cmds, lists=lists))
+    assert case.np == 4 and set(case.particles.type) == {0}
+    assert len(case.warnings) == 1 and "<drawbox>: draws nothing: no <setmkfluid>" in case.warnings[0]
+    assert case.warnings[0].split(":")[1].isdigit()     # file:line: <drawbox>: ...
 
 
 def test_resetdraw_erases_the_points_and_the_matrix(case_file):

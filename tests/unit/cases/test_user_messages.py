@@ -227,3 +227,16 @@ def test_a_domain_too_large_is_refused(tmp_path):
     text = open(path).read().replace('<pointmax x="1.2"', '<pointmax x="1e300"')
     open(path, "w").write(text)
     assert_refused(check(path), path, "<definition", "too many lattice points")
+
+
+def test_a_draw_without_mk_is_skipped_with_a_warning(tmp_path):
+    # GenCase skips a draw made before any <setmk...> (or after <resetdraw/>) without a word
+    # (probe cases state_resetdraw-mk_2d); sphflex gives the same particles and warns on stderr
+    skipped = '<drawbox><boxfill>solid</boxfill><point x="0.6" y="0" z="0.05" /><size x="0.2" y="0" z="0.2" /></drawbox>\n'
+    path = tank(tmp_path, commands=skipped + TANK)
+    (tmp_path / "plain").mkdir()
+    assert load_case(path).np == load_case(tank(tmp_path / "plain")).np
+    for cmd in (["check", str(path)], ["gencase", str(path), str(tmp_path / "out"), "--no-vtk"]):
+        res = CliRunner().invoke(main, cmd)
+        line = line_of(path, '<point x="0.6"')
+        assert f"sphflex: warning: {path}:{line}: <drawbox>: draws nothing" in res.stderr, res.stderr
