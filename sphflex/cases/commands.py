@@ -373,38 +373,24 @@ class Drawer:
         self._emit(el, cells, box=box)
 
     def _box_rotated(self, el, p0, p1, solid, faces, layers):
+        """A box under a rotation: GenCase's triangles of its faces (shapes.box_turned); each
+        layer is the box grown by ``v`` dp on the sides whose face is drawn (all for solid)."""
         if self.st.mode in ("wire", "solid"):
             raise self.r.error(el, f"draw mode {self.st.mode!r} is not supported for rotated boxes")
         lo, hi = np.minimum(p0, p1), np.maximum(p0, p1)
         out = []
         for v in layers:
             off = v * self.lat.dp
-            a, b = lo - off, hi + off
-            if solid:
-                flat = [ax for ax in range(3) if b[ax] - a[ax] <= 0]
-                if not flat:
-                    base = self.tf([[a[0], a[1], a[2]], [b[0], a[1], a[2]], [b[0], b[1], a[2]], [a[0], b[1], a[2]]])
-                    top = self.tf([[a[0], a[1], b[2]]])[0]
-                    out.append(shapes.prism_solid(self.lat, base, top - base[0]))
-                else:   # a box of zero thickness is a rectangle (or a segment)
-                    axis = flat[0]
-                    u, w = [x for x in range(3) if x != axis]
-                    quad = []
-                    for s_, t_ in ((a[u], a[w]), (b[u], a[w]), (b[u], b[w]), (a[u], b[w])):
-                        q = [0.0, 0.0, 0.0]
-                        q[axis], q[u], q[w] = a[axis], s_, t_
-                        quad.append(q)
-                    out.append(shapes.polygon(self.lat, self.tf(quad)))
-            for f in faces:
+            a, b = lo.copy(), hi.copy()
+            for f in (shapes.FACES if solid else faces):
                 axis, side = shapes.FACE_AXIS[f]
-                c = (b if side else a)[axis]
-                u, w = [x for x in range(3) if x != axis]
-                quad = []
-                for s, t in ((lo[u], lo[w]), (hi[u], lo[w]), (hi[u], hi[w]), (lo[u], hi[w])):
-                    q = [0.0, 0.0, 0.0]
-                    q[axis], q[u], q[w] = c, s, t
-                    quad.append(q)
-                out.append(shapes.polygon(self.lat, self.tf(quad)))
+                if side:
+                    b[axis] += off
+                else:
+                    a[axis] -= off
+            corners = self.tf([[(a, b)[x][0], (a, b)[y][1], (a, b)[z][2]]
+                               for z in (0, 1) for y in (0, 1) for x in (0, 1)])
+            out.append(shapes.box_turned(self.lat, corners, faces, solid))
         return shapes._union(out)
 
     # -- rounded shapes --------------------------------------------------------------------
@@ -537,19 +523,53 @@ class Drawer:
         self._outside(el, allp.min(axis=0) - self.lat.dp, allp.max(axis=0) + self.lat.dp)
         if self.st.free_draw:
             raise r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
-        out = []
-        nseg = len(base) if closed else len(base) - 1
-        if closed and self.st.mode in ("full", "solid") and len(base) >= 3:
-            out.append(shapes.prism_solid(self.lat, base, evec))
-        for v in layers:
-            for i in range(nseg):
-                a, b = base[i], base[(i + 1) % len(base)]
-                nrm = np.cross(b - a, evec)
-                ln = np.linalg.norm(nrm)
-                off = (nrm / ln) * v * self.lat.dp if ln > 0 else np.zeros(3)
-                quad = np.array([a, b, b + evec, a + evec]) + off
-                out.append(shapes.polygon(self.lat, quad))
-        self._emit(el, shapes._union(out))
+        self._emit(el, shapes.extrusion(self.lat, base, evec, closed, layers))
+
+    def _faceted(self, el, count, attrs=("objname",)):
+        """The points of a triangle-based command (``count`` points, None: 2 or more)."""
+        r = self.r
+        r.check_attrs(el, attrs)
+        r.children(el, {"point"})
+        pts = self._points(el, count or 2)
+        if count and len(pts) != count:
+            raise r.error(el, f"<{el.tag}> takes exactly {count} <point> elements, found {len(pts)}")
+        pts = self.tf(pts)
+        self._outside(el, pts.min(axis=0), pts.max(axis=0))
+        if self.st.free_draw:
+            raise r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
+        return pts
+
+    def cmd_drawtriangle(self, el):
+        pts = self._faceted(el, 3)
+        self._emit(el, shapes.polygon(self.lat, pts))
+
+    def cmd_drawquadri(self, el):
+        pts = self._faceted(el, 4)
+        self._emit(el, shapes.triangles(self.lat, shapes.quads(self.lat, [pts])))
+
+    def cmd_drawline(self, el):
+        pts = self._faceted(el, 2)
+        self._emit(el, shapes.segments(self.lat, pts))
+
+    def cmd_drawprism(self, el):
+        pts = self._faceted(el, 6)
+        mode = self.st.mode
+        if mode == "wire":
+            raise self.r.error(el, "draw mode 'wire' is not supported for <drawprism>")
+        self._emit(el, shapes.prism(self.lat, pts, surface=mode != "solid", inside=mode != "face"))
+
+    def cmd_drawbeach(self, el):
+        r = self.r
+        if self.lat.dim != 2:
+            raise r.error(el, "<drawbeach> is supported in 2-D cases only")
+        pts = self._faceted(el, None, ("objname", "mask"))
+        if len(pts) < 3:
+            raise r.error(el, f"<drawbeach> needs at least 3 <point> elements, found {len(pts)}")
+        # 2-D: the profile, closed and filled, in the plane of the case (GenCase's probe cases
+        # refused_drawbeach_2d, profile points at y = -1)
+        pts = pts.copy()
+        pts[:, 1] = self.lat.pmin[1]
+        self._emit(el, shapes.polygon(self.lat, pts))
 
     # -- fills -----------------------------------------------------------------------------
     def _modefill(self, el):

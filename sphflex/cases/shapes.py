@@ -9,8 +9,9 @@ Inclusion rules (see ``docs/gencase-conventions.md``):
 * boxes and their faces take every cell they touch (``cell_of`` rounding of their limits);
 * spheres and cylinders take the points within ``radius + dp/2`` (GenCase's CSM3 disk of radius
   10 dp holds exactly the points with ``i^2 + j^2 <= 10.5^2``);
-* planar polygons (drawpolygon, drawextrude faces, rotated box faces) take the cells that
-  contain a sample of the polygon, sampled at dp/4 including its edges.
+* faceted shapes (drawpolygon, drawtriangle, drawquadri, drawline, drawprism, drawbeach,
+  drawextrude, rotated boxes) are triangles with their vertices moved to the nearest lattice
+  point; they take the points closer than 0.6 dp to a triangle (:data:`TRI_REACH`).
 """
 from __future__ import annotations
 
@@ -327,131 +328,197 @@ def cylinder_free(lat: Lattice, p1, p2, radius: float):
     return pts
 
 
-def polygon_samples(vertices, step: float):
-    """Points sampling a planar polygon (fan-triangulated from vertex 0) and its edges at ``step``."""
-    v = np.asarray(vertices, float)
-    out = [v]
-    m = len(v)
-    # samples of the fan triangles and edges, counted before they are made
-    edge = np.linalg.norm(v - v[0], axis=1) / step
-    check_count(sum((edge[i] + 2) * (edge[i + 1] + 2) for i in range(1, m - 1))
-                + np.linalg.norm(np.roll(v, -1, axis=0) - v, axis=1).sum() / step + m, "the polygon")
-    for i in range(m):
-        a, b = v[i], v[(i + 1) % m]
-        n = max(int(np.ceil(np.linalg.norm(b - a) / step)), 1)
-        s = np.linspace(0.0, 1.0, n + 1)[:, None]
-        out.append(a + s * (b - a))
-    for i in range(1, m - 1):
-        a, b, c = v[0], v[i], v[i + 1]
-        la, lb = np.linalg.norm(b - a), np.linalg.norm(c - a)
-        na = max(int(np.ceil(la / step)), 1)
-        nb = max(int(np.ceil(lb / step)), 1)
-        s, t = np.meshgrid(np.linspace(0, 1, na + 1), np.linspace(0, 1, nb + 1), indexing="ij")
-        keep = (s + t) <= 1 + 1e-12
-        s, t = s[keep][:, None], t[keep][:, None]
-        out.append(a + s * (b - a) + t * (c - a))
-    return np.concatenate(out)
+#: GenCase draws planar and faceted shapes (polygons, triangles, quadrilaterals, lines, prisms,
+#: beaches, extrusions, rotated boxes) as triangles whose vertices it first moves to the nearest
+#: lattice point (halves up, as :func:`~.lattice.cell_of`), and takes the lattice points closer
+#: than TRI_REACH dp to one of those triangles (a segment for a line): measured on all the
+#: ``polygon``, ``extrude``, rotated-box ``matrix`` and ``refused_draw*`` probe cases
+#: (docs/gencase-probes.md); every value in (0.5992, 0.6] fits, and points at exactly 0.6 dp go
+#: either way (float noise).
+TRI_REACH = 0.6
+
+
+def snap_vertices(lat: Lattice, pts):
+    """The lattice coordinates (units of dp from pointmin, whole numbers) of the lattice points
+    nearest ``pts`` (GenCase moves a triangle's vertices there before drawing it)."""
+    return cell_of(lat.coord(np.asarray(pts, float).reshape(-1, 3))).astype(np.float64)
+
+
+def _tri_d2(q, a, b, c):
+    """Squared distance from points ``q`` (N, 3) to triangle ``abc`` (a segment or a point when
+    degenerate), all in lattice coordinates."""
+    def seg(a, b):
+        ab = b - a
+        den = ab @ ab
+        if den == 0:
+            r = q - a
+            return np.einsum("ij,ij->i", r, r)
+        t = np.clip(((q - a) @ ab) / den, 0.0, 1.0)
+        r = q - (a + t[:, None] * ab)
+        return np.einsum("ij,ij->i", r, r)
+
+    d2 = np.minimum(np.minimum(seg(a, b), seg(b, c)), seg(c, a))
+    n = np.cross(b - a, c - a)
+    nn = n @ n
+    if nn > 0:
+        r = q - a
+        # the projection falls inside when it is on the inner side of all three edges
+        s1 = np.cross(b - a, r) @ n
+        s2 = np.cross(c - b, q - b) @ n
+        s3 = np.cross(a - c, q - c) @ n
+        inner = (s1 >= 0) & (s2 >= 0) & (s3 >= 0)
+        h = r @ n
+        d2 = np.where(inner, np.minimum(d2, h * h / nn), d2)
+    return d2
+
+
+def _tri_block(lat: Lattice, kmin, kmax, margin):
+    lo = np.maximum(np.floor(kmin - margin).astype(np.int64), 0)
+    hi = np.minimum(np.ceil(kmax + margin).astype(np.int64), lat.n - 1)
+    if lat.dim == 2:
+        lo[1], hi[1] = 0, 0
+        if kmin[1] - margin > 0 or kmax[1] + margin < 0:
+            return _empty()
+    return lat.block_cells(lo, hi)
+
+
+def triangles(lat: Lattice, tris):
+    """Cells of GenCase's triangles ``tris`` (M, 3, 3) given in snapped lattice coordinates
+    (:func:`snap_vertices`): the points closer than :data:`TRI_REACH` dp to one of them."""
+    out = []
+    r2 = TRI_REACH * TRI_REACH
+    for a, b, c in np.asarray(tris, float).reshape(-1, 3, 3):
+        kmin = np.minimum(np.minimum(a, b), c)
+        kmax = np.maximum(np.maximum(a, b), c)
+        lin = _tri_block(lat, kmin, kmax, TRI_REACH)
+        if not lin.size:
+            continue
+        q = lat.unlinear(lin).astype(np.float64)
+        out.append(lin[_tri_d2(q, a, b, c) < r2])
+    return _union(out)
+
+
+def mesh_inside(lat: Lattice, tris):
+    """Lattice points inside the closed triangle mesh ``tris`` (snapped lattice coordinates):
+    odd number of crossings of a ray in a direction no lattice line follows."""
+    tris = np.asarray(tris, float).reshape(-1, 3, 3)
+    if not len(tris):
+        return _empty()
+    kmin = tris.reshape(-1, 3).min(axis=0)
+    kmax = tris.reshape(-1, 3).max(axis=0)
+    lin = _tri_block(lat, kmin, kmax, 0.0)
+    if not lin.size:
+        return _empty()
+    q = lat.unlinear(lin).astype(np.float64)
+    ray = np.array([1.0, 0.0001234567, 0.0002345678])
+    count = np.zeros(len(q), dtype=np.int64)
+    for a, b, c in tris:
+        e1, e2 = b - a, c - a
+        h = np.cross(ray, e2)
+        det = e1 @ h
+        if det == 0:
+            continue
+        s = q - a
+        u = (s @ h) / det
+        w = np.cross(s, e1)
+        v = (w @ ray) / det
+        t = (w @ e2) / det
+        count += (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0)
+    return lin[count % 2 == 1]
+
+
+def fan(k):
+    """Fan triangles ``(k0, ki, ki+1)`` of a polygon's (snapped) vertices ``k`` (M, 3)."""
+    k = np.asarray(k, float)
+    if len(k) < 3:
+        return np.stack([k[0], k[-1], k[-1]])[None]
+    return np.stack([np.stack([k[0], k[i], k[i + 1]]) for i in range(1, len(k) - 1)])
 
 
 def polygon(lat: Lattice, vertices):
-    """Cells touched by a planar polygon (sampled at dp/4; in 2-D cut by the case plane)."""
-    v = np.asarray(vertices, float)
-    if lat.dim == 2:
-        v2 = _cut_plane(v, lat.pmin[1], lat.dp)
-        if v2 is None:
-            return _empty()
-        if v2.ndim == 2 and len(v2) == 2:   # the polygon crosses the plane: a segment
-            pts = polygon_samples(v2, lat.dp / 4)
-        else:
-            pts = polygon_samples(v2, lat.dp / 4)
-        pts[:, 1] = lat.pmin[1]
-        return lat.cells_of_points(pts)
-    return lat.cells_of_points(polygon_samples(v, lat.dp / 4))
+    """GenCase's planar polygon: its fan triangles from vertex 0 (snapped), with the inside."""
+    return triangles(lat, fan(snap_vertices(lat, vertices)))
 
 
-def _cut_plane(v, y0, dp):
-    """Intersection of a planar polygon with the 2-D case plane ``y = y0``.
-
-    Returns the polygon itself when it lies in the plane's slab, the segment where it crosses
-    the plane, or ``None``.
-    """
-    y = v[:, 1]
-    if np.all(np.abs(y - y0) < 0.5 * dp):
-        return v.copy()
-    pts = []
-    m = len(v)
-    for i in range(m):
-        a, b = v[i], v[(i + 1) % m]
-        da, db = a[1] - y0, b[1] - y0
-        if da == 0:
-            pts.append(a)
-        if (da < 0 < db) or (db < 0 < da):
-            t = da / (da - db)
-            pts.append(a + t * (b - a))
-    if not pts:
-        return None
-    pts = np.unique(np.round(np.array(pts), 12), axis=0)
-    if len(pts) == 1:
-        return pts
-    # the extreme points of the crossing give the segment
-    d = pts - pts[0]
-    axis = np.argmax(np.ptp(pts, axis=0))
-    return np.array([pts[np.argmin(d[:, axis])], pts[np.argmax(d[:, axis])]])
+def segments(lat: Lattice, pts, closed=False):
+    """GenCase's lines between consecutive points (snapped): points closer than TRI_REACH dp."""
+    k = snap_vertices(lat, pts)
+    n = len(k) if closed else len(k) - 1
+    tris = [np.stack([k[i], k[(i + 1) % len(k)], k[(i + 1) % len(k)]]) for i in range(n)]
+    return triangles(lat, np.array(tris)) if tris else _empty()
 
 
-def prism_solid(lat: Lattice, base, extrude):
-    """Cells of the solid extrusion of the closed polygon ``base`` along ``extrude``.
+def quads(lat: Lattice, quad_list):
+    """Triangles ``(q0, q1, q2)``, ``(q0, q2, q3)`` of each quadrilateral (snapped vertices)."""
+    tris = []
+    for q in quad_list:
+        k = snap_vertices(lat, q)
+        tris += [np.stack([k[0], k[1], k[2]]), np.stack([k[0], k[2], k[3]])]
+    return np.array(tris).reshape(-1, 3, 3)
 
-    A cell is inside when its point, projected along the extrusion, falls inside the polygon
-    (even-odd rule in the polygon's plane, with a dp/2 margin for the touching rule) and its
-    axial coordinate lies within ``[-dp/2, L + dp/2)``.
-    """
+
+def prism(lat: Lattice, pts, surface=True, inside=True):
+    """GenCase's ``drawprism``: the triangle of points 0-2, the triangle of points 3-5 and the
+    three side quadrilaterals; the inside (``inside``) only when the first triangle's normal
+    (right hand, 0 -> 1 -> 2) points towards the second one, as GenCase fills it (probe cases
+    ``refused_drawprism_*`` and exploration cases with the points in the other order)."""
+    k = snap_vertices(lat, pts)
+    tris = [np.stack([k[0], k[1], k[2]]), np.stack([k[3], k[4], k[5]])]
+    for i in range(3):
+        j = (i + 1) % 3
+        tris += [np.stack([k[i], k[j], k[j + 3]]), np.stack([k[i], k[j + 3], k[i + 3]])]
+    tris = np.array(tris)
+    out = []
+    if surface:
+        out.append(triangles(lat, tris))
+    if inside:
+        n = np.cross(k[1] - k[0], k[2] - k[0])
+        if n @ (k[3:6].mean(axis=0) - k[0:3].mean(axis=0)) > 0:
+            out.append(mesh_inside(lat, tris))
+    return _union(out)
+
+
+#: the quadrilateral faces of a box given by its 8 corners ``p + s * (x, y, z)``, corner
+#: index ``x + 2 y + 4 z``
+BOX_QUADS = {"bottom": (0, 1, 3, 2), "top": (4, 5, 7, 6), "front": (0, 1, 5, 4),
+             "back": (2, 3, 7, 6), "left": (0, 2, 6, 4), "right": (1, 3, 7, 5)}
+
+
+def box_turned(lat: Lattice, corners, faces, solid):
+    """A box under a rotation, as GenCase draws it: its 8 (transformed) ``corners`` moved to the
+    nearest lattice points, each face two triangles; ``solid`` adds all faces and the inside
+    (probe cases ``matrix_rotate*``)."""
+    k = snap_vertices(lat, corners)
+    sel = list(BOX_QUADS) if solid else [f for f in BOX_QUADS if f in faces]
+    tris = []
+    for f in sel:
+        a, b, c, d = (k[i] for i in BOX_QUADS[f])
+        tris += [np.stack([a, b, c]), np.stack([a, c, d])]
+    if not tris:
+        return _empty()
+    tris = np.array(tris)
+    out = [triangles(lat, tris)]
+    if solid:
+        out.append(mesh_inside(lat, tris))
+    return _union(out)
+
+
+def extrusion(lat: Lattice, base, extrude, closed, offsets=(0.0,)):
+    """GenCase's ``drawextrude``: one wall (two triangles, snapped vertices) per segment of the
+    profile ``base`` along ``extrude`` (the closing segment too when ``closed``), never filled;
+    each layer offset ``v`` moves the walls by ``v`` dp along their normal."""
     base = np.asarray(base, float)
     e = np.asarray(extrude, float)
-    length = float(np.linalg.norm(e))
-    u = e / length
-    e1 = base[1] - base[0]
-    e1 -= (e1 @ u) * u
-    e1 /= np.linalg.norm(e1)
-    e2 = np.cross(u, e1)
-    o = base[0]
-    poly2 = np.stack([(base - o) @ e1, (base - o) @ e2], axis=1)
-    allp = np.concatenate([base, base + e])
-    half = 0.5 * lat.dp
-
-    def keep(pos):
-        rel = pos - o
-        t = rel @ u
-        q = np.stack([rel @ e1, rel @ e2], axis=1)
-        m = (t >= -half) & (t < length + half)
-        m &= _inside_polygon(q, poly2) | (_dist_polygon(q, poly2) <= half)
-        return m
-
-    return _chunked(lat, allp.min(axis=0) - half, allp.max(axis=0) + half, keep)
-
-
-def _inside_polygon(q, poly):
-    x, y = q[:, 0], q[:, 1]
-    inside = np.zeros(len(q), dtype=bool)
-    m = len(poly)
-    for i in range(m):
-        x1, y1 = poly[i]
-        x2, y2 = poly[(i + 1) % m]
-        cross = (y1 > y) != (y2 > y)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            xi = x1 + (y - y1) * (x2 - x1) / (y2 - y1)
-        inside ^= cross & (x < xi)
-    return inside
-
-
-def _dist_polygon(q, poly):
-    d = np.full(len(q), np.inf)
-    m = len(poly)
-    for i in range(m):
-        a, b = poly[i], poly[(i + 1) % m]
-        ab = b - a
-        den = ab @ ab
-        t = np.clip(((q - a) @ ab) / den if den > 0 else 0.0, 0, 1)
-        p = a + t[:, None] * ab if np.ndim(t) else a
-        d = np.minimum(d, np.linalg.norm(q - p, axis=1))
-    return d
+    nseg = len(base) if closed else len(base) - 1
+    out = []
+    for v in offsets:
+        ql = []
+        for i in range(nseg):
+            a, b = base[i], base[(i + 1) % len(base)]
+            nrm = np.cross(b - a, e)
+            ln = np.linalg.norm(nrm)
+            off = (nrm / ln) * v * lat.dp if ln > 0 else np.zeros(3)
+            ql.append(np.array([a, b, b + e, a + e]) + off)
+        if ql:
+            out.append(triangles(lat, quads(lat, ql)))
+    return _union(out)
