@@ -505,20 +505,42 @@ def box_turned(lat: Lattice, corners, faces, solid):
 
 def extrusion(lat: Lattice, base, extrude, closed, offsets=(0.0,)):
     """GenCase's ``drawextrude``: one wall (two triangles, snapped vertices) per segment of the
-    profile ``base`` along ``extrude`` (the closing segment too when ``closed``), never filled;
-    each layer offset ``v`` moves the walls by ``v`` dp along their normal."""
+    profile ``base`` along ``extrude`` (the closing segment too when ``closed``), never filled
+    (probe cases ``extrude_closed_3d``); a layer offset ``v`` draws the profile moved ``v`` dp
+    along the walls' normals (mitre joints) in the same way."""
     base = np.asarray(base, float)
     e = np.asarray(extrude, float)
-    nseg = len(base) if closed else len(base) - 1
+    m = len(base)
+    nseg = m if closed else m - 1
+    nrm = []
+    for i in range(nseg):
+        n = np.cross(base[(i + 1) % m] - base[i], e)
+        ln = np.linalg.norm(n)
+        nrm.append(n / ln if ln > 0 else np.zeros(3))
     out = []
     for v in offsets:
-        ql = []
+        # the layer's profile: each vertex moved so that every segment lies v dp off its own
+        # (mitre joints; the ends of an open profile along their segment's normal), then
+        # snapped as any vertex (probe cases extrude_profile-layers_2d)
+        prof = base.copy()
+        if v:
+            for i in range(m):
+                before = nrm[i - 1] if (i > 0 or closed) else None
+                after = nrm[i] if i < nseg else None
+                if before is None or after is None:
+                    n = after if before is None else before
+                    off = n
+                else:
+                    s_ = before + after
+                    den = s_ @ before
+                    off = s_ / den if den > 1e-12 else after
+                prof[i] = base[i] + off * v * lat.dp
+        k = snap_vertices(lat, prof)
+        ke = snap_vertices(lat, prof + e)
+        tris = []
         for i in range(nseg):
-            a, b = base[i], base[(i + 1) % len(base)]
-            nrm = np.cross(b - a, e)
-            ln = np.linalg.norm(nrm)
-            off = (nrm / ln) * v * lat.dp if ln > 0 else np.zeros(3)
-            ql.append(np.array([a, b, b + e, a + e]) + off)
-        if ql:
-            out.append(triangles(lat, quads(lat, ql)))
+            j = (i + 1) % m
+            tris += [np.stack([k[i], k[j], ke[j]]), np.stack([k[i], ke[j], ke[i]])]
+        if tris:
+            out.append(triangles(lat, np.array(tris)))
     return _union(out)

@@ -163,24 +163,12 @@ KNOWN_MISMATCHES = {
         "wire mode: GenCase also draws a diagonal of each face: missing 26, extra 0, wrong 0",
     "drawmode_box-wire_3d_dp0.0137":
         "wire mode: GenCase also draws a diagonal of each face: missing 16, extra 0, wrong 0",
-    "extrude_closed_3d_dp0.008":
-        "closed drawextrude: GenCase draws the walls only, not the filled prism: missing 9, extra 260, wrong 0",
-    "extrude_closed_3d_dp0.01":
-        "closed drawextrude: GenCase draws the walls only, not the filled prism: missing 0, extra 105, wrong 0",
     "extrude_closed_3d_dp0.0137":
-        "closed drawextrude: GenCase draws the walls only, not the filled prism: missing 10, extra 35, wrong 0",
-    "extrude_open_3d_dp0.008":
-        "slanted extrusion walls: the cells along them differ: missing 36, extra 58, wrong 0",
-    "extrude_open_3d_dp0.01":
-        "slanted extrusion walls: the cells along them differ: missing 0, extra 14, wrong 0",
+        "a tie at exactly 0.6 dp from a snapped triangle, decided by float noise: missing 5, extra 0, wrong 0",
     "extrude_open_3d_dp0.0137":
-        "slanted extrusion walls: the cells along them differ: missing 10, extra 15, wrong 0",
+        "a tie at exactly 0.6 dp from a snapped triangle, decided by float noise: missing 5, extra 0, wrong 0",
     "extrude_profile-layers_2d_dp0.008":
-        "slanted extrusion walls: the cells along them differ: missing 0, extra 7, wrong 0",
-    "extrude_profile-layers_2d_dp0.01":
-        "slanted extrusion walls: the cells along them differ: missing 2, extra 4, wrong 0",
-    "extrude_profile-layers_2d_dp0.0137":
-        "slanted extrusion walls: the cells along them differ: missing 4, extra 2, wrong 0",
+        "a tie at exactly 0.6 dp from a snapped triangle, decided by float noise: missing 1, extra 0, wrong 0",
     "fill_fillbox-border_2d_dp0.008":
         "border alone: GenCase fills the void, walls unchanged; sphflex refuses the seed",
     "fill_fillbox-border_2d_dp0.01":
@@ -272,106 +260,30 @@ KNOWN_MISMATCHES = {
         "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 0, extra 99, wrong 0",
     "matrix_move-cyl_3d_dp0.01":
         "the sphere / cylinder rounding rule: missing 7, extra 43, wrong 0",
-    "matrix_rotate-move-order_2d_dp0.008":
-        "rotate turns the other way in GenCase (-ang); edge cells differ: missing 118, extra 115, wrong 0",
-    "matrix_rotate-move-order_2d_dp0.01":
-        "rotate turns the other way in GenCase (-ang); edge cells differ: missing 83, extra 77, wrong 0",
-    "matrix_rotate-move-order_2d_dp0.0137":
-        "rotate turns the other way in GenCase (-ang); edge cells differ: missing 50, extra 44, wrong 0",
-    "matrix_rotate30-box_2d_dp0.008":
-        "rotate turns the other way in GenCase (-ang); edge cells differ: missing 89, extra 88, wrong 0",
-    "matrix_rotate30-box_2d_dp0.01":
-        "rotate turns the other way in GenCase (-ang); edge cells differ: missing 59, extra 56, wrong 0",
-    "matrix_rotate30-box_2d_dp0.0137":
-        "rotate turns the other way in GenCase (-ang); edge cells differ: missing 33, extra 31, wrong 0",
-    "matrix_rotate45-faces_2d_dp0.008":
-        "rotate turns the other way in GenCase (-ang); edge cells differ: missing 22, extra 47, wrong 0",
-    "matrix_rotate45-faces_2d_dp0.01":
-        "rotate turns the other way in GenCase (-ang); edge cells differ: missing 17, extra 28, wrong 0",
-    "matrix_rotate45-faces_2d_dp0.0137":
-        "rotate turns the other way in GenCase (-ang); edge cells differ: missing 12, extra 26, wrong 0",
     "matrix_rotatex45-faces_3d_dp0.008":
-        "rotate turns the other way in GenCase (-ang); edge cells differ: missing 146, extra 182, wrong 0",
-    "matrix_rotatex45-faces_3d_dp0.01":
-        "rotate turns the other way in GenCase (-ang); edge cells differ: missing 65, extra 96, wrong 0",
-    "matrix_rotatex45-faces_3d_dp0.0137":
-        "rotate turns the other way in GenCase (-ang); edge cells differ: missing 31, extra 48, wrong 0",
-    "matrix_rotatez30-box_3d_dp0.008":
-        "rotate turns the other way in GenCase (-ang); edge cells differ: missing 175, extra 180, wrong 0",
-    "matrix_rotatez30-box_3d_dp0.01":
-        "rotate turns the other way in GenCase (-ang); edge cells differ: missing 92, extra 100, wrong 0",
+        "a tie at exactly 0.6 dp from a snapped triangle, decided by float noise: missing 28, extra 0, wrong 0",
     "matrix_rotatez30-box_3d_dp0.0137":
-        "rotate turns the other way in GenCase (-ang); edge cells differ: missing 45, extra 33, wrong 0",
+        "a tie at exactly 0.6 dp from a snapped triangle, decided by float noise: missing 3, extra 0, wrong 0",
     "newvar_builtin-H_2d_dp0.008":
         "GenCase's own variable H (smoothing length) replaces the user's H: missing 11, extra 45, wrong 0",
     "newvar_builtin-H_2d_dp0.01":
         "GenCase's own variable H (smoothing length) replaces the user's H: missing 9, extra 37, wrong 0",
     "newvar_builtin-H_2d_dp0.0137":
         "GenCase's own variable H (smoothing length) replaces the user's H: missing 7, extra 25, wrong 0",
-    "polygon_diamond_2d_dp0.008":
-        "slanted polygon edges: the cells along them differ: missing 0, extra 16, wrong 0",
-    "polygon_diamond_2d_dp0.0137":
-        "slanted polygon edges: the cells along them differ: missing 0, extra 6, wrong 0",
-    "polygon_pentagon_2d_dp0.008":
-        "slanted polygon edges: the cells along them differ: missing 8, extra 0, wrong 0",
     "polygon_pentagon_2d_dp0.01":
-        "slanted polygon edges: the cells along them differ: missing 6, extra 3, wrong 0",
-    "polygon_pentagon_2d_dp0.0137":
-        "slanted polygon edges: the cells along them differ: missing 0, extra 6, wrong 0",
-    "polygon_triangle_2d_dp0.008":
-        "slanted polygon edges: the cells along them differ: missing 0, extra 4, wrong 0",
-    "polygon_triangle_2d_dp0.01":
-        "slanted polygon edges: the cells along them differ: missing 1, extra 3, wrong 0",
-    "polygon_triangle_2d_dp0.0137":
-        "slanted polygon edges: the cells along them differ: missing 3, extra 1, wrong 0",
-    "refused_drawbeach_2d_dp0.008":
-        "sphflex refuses <drawbeach>; GenCase draws it",
-    "refused_drawbeach_2d_dp0.01":
-        "sphflex refuses <drawbeach>; GenCase draws it",
-    "refused_drawbeach_2d_dp0.0137":
-        "sphflex refuses <drawbeach>; GenCase draws it",
+        "a tie at exactly 0.6 dp from a snapped triangle, decided by float noise: missing 1, extra 0, wrong 0",
     "refused_drawellipsoid_3d_dp0.008":
         "sphflex refuses <drawellipsoid>; GenCase draws it",
     "refused_drawellipsoid_3d_dp0.01":
         "sphflex refuses <drawellipsoid>; GenCase draws it",
     "refused_drawellipsoid_3d_dp0.0137":
         "sphflex refuses <drawellipsoid>; GenCase draws it",
-    "refused_drawline_2d_dp0.008":
-        "sphflex refuses <drawline>; GenCase draws it",
-    "refused_drawline_2d_dp0.01":
-        "sphflex refuses <drawline>; GenCase draws it",
-    "refused_drawline_2d_dp0.0137":
-        "sphflex refuses <drawline>; GenCase draws it",
     "refused_drawpoints_2d_dp0.008":
         "sphflex refuses <drawpoints>; GenCase draws it",
     "refused_drawpoints_2d_dp0.01":
         "sphflex refuses <drawpoints>; GenCase draws it",
     "refused_drawpoints_2d_dp0.0137":
         "sphflex refuses <drawpoints>; GenCase draws it",
-    "refused_drawprism_2d_dp0.008":
-        "sphflex refuses <drawprism>; GenCase draws it",
-    "refused_drawprism_2d_dp0.01":
-        "sphflex refuses <drawprism>; GenCase draws it",
-    "refused_drawprism_2d_dp0.0137":
-        "sphflex refuses <drawprism>; GenCase draws it",
-    "refused_drawprism_3d_dp0.008":
-        "sphflex refuses <drawprism>; GenCase draws it",
-    "refused_drawprism_3d_dp0.01":
-        "sphflex refuses <drawprism>; GenCase draws it",
-    "refused_drawprism_3d_dp0.0137":
-        "sphflex refuses <drawprism>; GenCase draws it",
-    "refused_drawquadri_2d_dp0.008":
-        "sphflex refuses <drawquadri>; GenCase draws it",
-    "refused_drawquadri_2d_dp0.01":
-        "sphflex refuses <drawquadri>; GenCase draws it",
-    "refused_drawquadri_2d_dp0.0137":
-        "sphflex refuses <drawquadri>; GenCase draws it",
-    "refused_drawtriangle_2d_dp0.008":
-        "sphflex refuses <drawtriangle>; GenCase draws it",
-    "refused_drawtriangle_2d_dp0.01":
-        "sphflex refuses <drawtriangle>; GenCase draws it",
-    "refused_drawtriangle_2d_dp0.0137":
-        "sphflex refuses <drawtriangle>; GenCase draws it",
     "refused_layers-star_2d_dp0.008":
         "sphflex refuses layer values with '*'",
     "refused_layers-star_2d_dp0.01":
