@@ -330,8 +330,9 @@ def cylinder_free(lat: Lattice, p1, p2, radius: float):
 
 #: GenCase draws planar and faceted shapes (polygons, triangles, quadrilaterals, lines, prisms,
 #: beaches, extrusions, rotated boxes) as triangles whose vertices it first moves to the nearest
-#: lattice point (halves up, as :func:`~.lattice.cell_of`), and takes the lattice points closer
-#: than TRI_REACH dp to one of those triangles (a segment for a line): measured on all the
+#: lattice point (halves up, as :func:`~.lattice.cell_of`), and takes the lattice points less
+#: than TRI_REACH dp from the triangle's plane whose projection on it lies less than TRI_REACH dp
+#: from the triangle (a segment for a line: the distance to it): measured on all the
 #: ``polygon``, ``extrude``, rotated-box ``matrix`` and ``refused_draw*`` probe cases
 #: (docs/gencase-probes.md); every value in (0.5992, 0.6] fits, and points at exactly 0.6 dp go
 #: either way (float noise).
@@ -344,32 +345,47 @@ def snap_vertices(lat: Lattice, pts):
     return cell_of(lat.coord(np.asarray(pts, float).reshape(-1, 3))).astype(np.float64)
 
 
-def _tri_d2(q, a, b, c):
-    """Squared distance from points ``q`` (N, 3) to triangle ``abc`` (a segment or a point when
-    degenerate), all in lattice coordinates."""
-    def seg(a, b):
-        ab = b - a
-        den = ab @ ab
-        if den == 0:
-            r = q - a
-            return np.einsum("ij,ij->i", r, r)
-        t = np.clip(((q - a) @ ab) / den, 0.0, 1.0)
-        r = q - (a + t[:, None] * ab)
+def _seg_d2(p, a, b):
+    ab = b - a
+    den = ab @ ab
+    if den == 0:
+        r = p - a
         return np.einsum("ij,ij->i", r, r)
+    t = np.clip(((p - a) @ ab) / den, 0.0, 1.0)
+    r = p - (a + t[:, None] * ab)
+    return np.einsum("ij,ij->i", r, r)
 
-    d2 = np.minimum(np.minimum(seg(a, b), seg(b, c)), seg(c, a))
+
+def _tri_reach(lat: Lattice, q, a, b, c, reach):
+    """Which lattice points ``q`` (N, 3, lattice coordinates) GenCase's triangle ``abc``
+    (snapped, lattice coordinates) takes: less than ``reach`` dp from the triangle's plane, and
+    their projection on it less than ``reach`` dp from the triangle (edges and corners rounded);
+    a degenerate triangle (a segment or a point): less than ``reach`` dp from it.
+
+    The distance to the plane is computed in metres as ``|n.P - n.A| / |n|`` with
+    ``n = (B - A) x (C - A)`` (the vertices and points at ``pointmin + k dp``): of the
+    arithmetic tried, this is the one that decides the points at exactly ``reach`` dp from the
+    plane as GenCase does (45 of the 46 such probe points)."""
+    r2 = reach * reach
     n = np.cross(b - a, c - a)
     nn = n @ n
-    if nn > 0:
-        r = q - a
-        # the projection falls inside when it is on the inner side of all three edges
-        s1 = np.cross(b - a, r) @ n
-        s2 = np.cross(c - b, q - b) @ n
-        s3 = np.cross(a - c, q - c) @ n
-        inner = (s1 >= 0) & (s2 >= 0) & (s3 >= 0)
-        h = r @ n
-        d2 = np.where(inner, np.minimum(d2, h * h / nn), d2)
-    return d2
+    if nn == 0:
+        d2 = np.minimum(np.minimum(_seg_d2(q, a, b), _seg_d2(q, b, c)), _seg_d2(q, c, a))
+        return d2 < r2
+    h = (q - a) @ n
+    p = q - (h / nn)[:, None] * n          # the projection on the triangle's plane
+    s1 = np.cross(b - a, p - a) @ n
+    s2 = np.cross(c - b, p - b) @ n
+    s3 = np.cross(a - c, p - c) @ n
+    inner = (s1 >= 0) & (s2 >= 0) & (s3 >= 0)
+    din = np.where(inner, 0.0, np.minimum(np.minimum(_seg_d2(p, a, b), _seg_d2(p, b, c)),
+                                           _seg_d2(p, c, a)))
+    dp = lat.dp
+    aw, bw, cw = (lat.pmin + v * dp for v in (a, b, c))
+    nw = np.cross(bw - aw, cw - aw)
+    pw = lat.pmin + q * dp
+    hw = np.abs(pw @ nw - nw @ aw) / math.sqrt(nw @ nw)
+    return (hw < reach * dp) & (din < r2)
 
 
 def _tri_block(lat: Lattice, kmin, kmax, margin):
@@ -386,7 +402,6 @@ def triangles(lat: Lattice, tris):
     """Cells of GenCase's triangles ``tris`` (M, 3, 3) given in snapped lattice coordinates
     (:func:`snap_vertices`): the points closer than :data:`TRI_REACH` dp to one of them."""
     out = []
-    r2 = TRI_REACH * TRI_REACH
     for a, b, c in np.asarray(tris, float).reshape(-1, 3, 3):
         kmin = np.minimum(np.minimum(a, b), c)
         kmax = np.maximum(np.maximum(a, b), c)
@@ -394,7 +409,7 @@ def triangles(lat: Lattice, tris):
         if not lin.size:
             continue
         q = lat.unlinear(lin).astype(np.float64)
-        out.append(lin[_tri_d2(q, a, b, c) < r2])
+        out.append(lin[_tri_reach(lat, q, a, b, c, TRI_REACH)])
     return _union(out)
 
 
@@ -479,9 +494,12 @@ def prism(lat: Lattice, pts, surface=True, inside=True):
 
 
 #: the quadrilateral faces of a box given by its 8 corners ``p + s * (x, y, z)``, corner
-#: index ``x + 2 y + 4 z``
-BOX_QUADS = {"bottom": (0, 1, 3, 2), "top": (4, 5, 7, 6), "front": (0, 1, 5, 4),
-             "back": (2, 3, 7, 6), "left": (0, 2, 6, 4), "right": (1, 3, 7, 5)}
+#: index ``x + 2 y + 4 z``; each face is drawn as the triangles (q0, q1, q2) and (q0, q2, q3).
+#: The bottom and top faces are split along the diagonal from (xmax, ymin) to (xmin, ymax), as
+#: in GenCase's wire-mode box (probe cases drawmode_box-wire_3d). With this order of vertices
+#: the float-noise ties of matrix_rotatez30-box_3d_dp0.0137 come out as GenCase's.
+BOX_QUADS = {"bottom": (1, 3, 2, 0), "top": (5, 7, 6, 4), "front": (1, 5, 4, 0),
+             "back": (3, 7, 6, 2), "left": (2, 6, 4, 0), "right": (3, 7, 5, 1)}
 
 
 def box_turned(lat: Lattice, corners, faces, solid):

@@ -163,12 +163,6 @@ KNOWN_MISMATCHES = {
         "wire mode: GenCase also draws a diagonal of each face: missing 26, extra 0, wrong 0",
     "drawmode_box-wire_3d_dp0.0137":
         "wire mode: GenCase also draws a diagonal of each face: missing 16, extra 0, wrong 0",
-    "extrude_closed_3d_dp0.0137":
-        "a tie at exactly 0.6 dp from a snapped triangle, decided by float noise: missing 5, extra 0, wrong 0",
-    "extrude_open_3d_dp0.0137":
-        "a tie at exactly 0.6 dp from a snapped triangle, decided by float noise: missing 5, extra 0, wrong 0",
-    "extrude_profile-layers_2d_dp0.008":
-        "a tie at exactly 0.6 dp from a snapped triangle, decided by float noise: missing 1, extra 0, wrong 0",
     "fill_fillbox-border_2d_dp0.008":
         "border alone: GenCase fills the void, walls unchanged; sphflex refuses the seed",
     "fill_fillbox-border_2d_dp0.01":
@@ -260,10 +254,6 @@ KNOWN_MISMATCHES = {
         "layer v = faces of the box grown by v dp: corner/edge cells missing: missing 0, extra 99, wrong 0",
     "matrix_move-cyl_3d_dp0.01":
         "the sphere / cylinder rounding rule: missing 7, extra 43, wrong 0",
-    "matrix_rotatex45-faces_3d_dp0.008":
-        "a tie at exactly 0.6 dp from a snapped triangle, decided by float noise: missing 28, extra 0, wrong 0",
-    "matrix_rotatez30-box_3d_dp0.0137":
-        "a tie at exactly 0.6 dp from a snapped triangle, decided by float noise: missing 3, extra 0, wrong 0",
     "newvar_builtin-H_2d_dp0.008":
         "GenCase's own variable H (smoothing length) replaces the user's H: missing 11, extra 45, wrong 0",
     "newvar_builtin-H_2d_dp0.01":
@@ -271,7 +261,7 @@ KNOWN_MISMATCHES = {
     "newvar_builtin-H_2d_dp0.0137":
         "GenCase's own variable H (smoothing length) replaces the user's H: missing 7, extra 25, wrong 0",
     "polygon_pentagon_2d_dp0.01":
-        "a tie at exactly 0.6 dp from a snapped triangle, decided by float noise: missing 1, extra 0, wrong 0",
+        "a point exactly 0.6 dp from a snapped triangle's edge (in its plane), float noise: missing 1, extra 0, wrong 0",
     "refused_drawellipsoid_3d_dp0.008":
         "sphflex refuses <drawellipsoid>; GenCase draws it",
     "refused_drawellipsoid_3d_dp0.01":
