@@ -443,15 +443,62 @@ def mesh_inside(lat: Lattice, tris):
 
 
 def fan(k):
-    """Fan triangles ``(k0, ki, ki+1)`` of a polygon's (snapped) vertices ``k`` (M, 3)."""
+    """Triangles of a polygon's (snapped) vertices ``k`` (M, 3) by ear clipping: the first
+    vertex, from vertex 1 on, whose triangle with its two neighbours turns the polygon's way and
+    holds no other vertex is cut off, and so on (a convex polygon gives the fan from vertex 0;
+    a concave one is not filled across its notch, as GenCase: exploration case poly2_concave).
+    The polygon is taken in the plane of its largest projection."""
     k = np.asarray(k, float)
     if len(k) < 3:
         return np.stack([k[0], k[-1], k[-1]])[None]
-    return np.stack([np.stack([k[0], k[i], k[i + 1]]) for i in range(1, len(k) - 1)])
+    # Newell's normal: the plane to work in
+    nrm = np.sum(np.cross(k, np.roll(k, -1, axis=0)), axis=0)
+    drop = int(np.argmax(np.abs(nrm)))
+    u, w = [a for a in range(3) if a != drop]
+    sign = 1.0 if nrm[drop] >= 0 else -1.0
+    if drop == 1:
+        sign = -sign                      # (z, x) is the right-handed pair about y
+    q = k[:, [u, w]] * np.array([1.0, sign])
+
+    def turn(a, b, c):
+        return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+
+    idx = list(range(len(k)))
+    tris = []
+    guard = 0
+    while len(idx) > 3 and guard < 10 * len(k) * len(k):
+        guard += 1
+        cut = None
+        m = len(idx)
+        for s in range(m):
+            j = (s + 1) % m                    # start with vertex 1, as the fan from vertex 0
+            i, l = idx[j - 1], idx[(j + 1) % m]
+            a, b, c = q[i], q[idx[j]], q[l]
+            if turn(a, b, c) <= 0:
+                continue
+            inside = False
+            for o in idx:
+                if o in (i, idx[j], l):
+                    continue
+                p = q[o]
+                if turn(a, b, p) >= 0 and turn(b, c, p) >= 0 and turn(c, a, p) >= 0:
+                    inside = True
+                    break
+            if not inside:
+                cut = j
+                break
+        if cut is None:                        # degenerate: fall back on the fan of what is left
+            break
+        i, l = idx[cut - 1], idx[(cut + 1) % len(idx)]
+        tris.append(np.stack([k[i], k[idx[cut]], k[l]]))
+        del idx[cut]
+    for t in range(1, len(idx) - 1):
+        tris.append(np.stack([k[idx[0]], k[idx[t]], k[idx[t + 1]]]))
+    return np.stack(tris)
 
 
 def polygon(lat: Lattice, vertices):
-    """GenCase's planar polygon: its fan triangles from vertex 0 (snapped), with the inside."""
+    """GenCase's planar polygon: the triangles of its snapped vertices (:func:`fan`)."""
     return triangles(lat, fan(snap_vertices(lat, vertices)))
 
 
@@ -483,13 +530,15 @@ def prism(lat: Lattice, pts, surface=True, inside=True):
         j = (i + 1) % 3
         tris += [np.stack([k[i], k[j], k[j + 3]]), np.stack([k[i], k[j + 3], k[i + 3]])]
     tris = np.array(tris)
-    out = []
-    if surface:
-        out.append(triangles(lat, tris))
+    skin = triangles(lat, tris)
+    out = [skin] if surface else []
     if inside:
         n = np.cross(k[1] - k[0], k[2] - k[0])
         if n @ (k[3:6].mean(axis=0) - k[0:3].mean(axis=0)) > 0:
-            out.append(mesh_inside(lat, tris))
+            inner = mesh_inside(lat, tris)
+            # draw mode solid: the inside without the points the surface takes (exploration
+            # case prism3_solid)
+            out.append(inner if surface else np.setdiff1d(inner, skin))
     return _union(out)
 
 
