@@ -559,17 +559,27 @@ class Drawer:
         self._emit(el, shapes.prism(self.lat, pts, surface=mode != "solid", inside=mode != "face"))
 
     def cmd_drawbeach(self, el):
+        """GenCase's beach: the profile (its points, taken as a closed polygon) extruded along
+        the local y axis to y = 0, as a closed solid (shapes.closed_extrusion with the base at
+        y = 0); ``mask`` bits: 1 the cap at y = 0, 2 the cap of the points, 4, 8, ... the walls
+        from each point to the next (exploration cases, /work/notes/poly.md)."""
         r = self.r
-        if self.lat.dim != 2:
-            raise r.error(el, "<drawbeach> is supported in 2-D cases only")
-        pts = self._faceted(el, None, ("objname", "mask"))
-        if len(pts) < 3:
-            raise r.error(el, f"<drawbeach> needs at least 3 <point> elements, found {len(pts)}")
-        # 2-D: the profile, closed and filled, in the plane of the case (GenCase's probe cases
-        # refused_drawbeach_2d, profile points at y = -1)
-        pts = pts.copy()
-        pts[:, 1] = self.lat.pmin[1]
-        self._emit(el, shapes.polygon(self.lat, pts))
+        r.check_attrs(el, ("objname", "mask"))
+        r.children(el, {"point"})
+        pts = self._points(el, 3)
+        mode = self.st.mode
+        if mode == "wire":
+            raise r.error(el, "draw mode 'wire' is not supported for <drawbeach>")
+        if self.st.free_draw:
+            raise r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
+        floor_ = pts.copy()
+        floor_[:, 1] = 0.0
+        top, base = self.tf(pts), self.tf(floor_)
+        allp = np.concatenate([top, base])
+        self._outside(el, allp.min(axis=0), allp.max(axis=0))
+        skip = {f - 1 for f in self._mask(el, 2 + len(pts))}
+        self._emit(el, shapes.closed_extrusion(self.lat, base, top, skip, surface=mode != "solid",
+                                               inside=mode != "face"))
 
     # -- fills -----------------------------------------------------------------------------
     def _modefill(self, el):

@@ -442,64 +442,65 @@ def mesh_inside(lat: Lattice, tris):
     return lin[count % 2 == 1]
 
 
-def fan(k):
-    """Triangles of a polygon's (snapped) vertices ``k`` (M, 3) by ear clipping: the first
-    vertex, from vertex 1 on, whose triangle with its two neighbours turns the polygon's way and
-    holds no other vertex is cut off, and so on (a convex polygon gives the fan from vertex 0;
-    a concave one is not filled across its notch, as GenCase: exploration case poly2_concave).
-    The polygon is taken in the plane of its largest projection."""
+def fan(k, exact=None):
+    """Triangles of a polygon's snapped vertices ``k`` (M, 3) by ear clipping as GenCase: of the
+    ears (a vertex whose triangle with its two neighbours turns the polygon's way and holds no
+    other vertex), the one whose triangle has the smallest area, measured on the unsnapped
+    vertices ``exact`` (default ``k``), is cut off first (the earliest on a tie), and so on.
+    Measured on non-planar exploration polygons (5 and 6 points) and beach caps; a concave
+    polygon is not filled across its notch (exploration case poly2_concave). The turning is
+    judged in the plane of the polygon's largest projection."""
     k = np.asarray(k, float)
     if len(k) < 3:
         return np.stack([k[0], k[-1], k[-1]])[None]
+    ex = k if exact is None else np.asarray(exact, float)
     # Newell's normal: the plane to work in
-    nrm = np.sum(np.cross(k, np.roll(k, -1, axis=0)), axis=0)
+    nrm = np.sum(np.cross(ex, np.roll(ex, -1, axis=0)), axis=0)
     drop = int(np.argmax(np.abs(nrm)))
     u, w = [a for a in range(3) if a != drop]
     sign = 1.0 if nrm[drop] >= 0 else -1.0
     if drop == 1:
         sign = -sign                      # (z, x) is the right-handed pair about y
-    q = k[:, [u, w]] * np.array([1.0, sign])
+    q = ex[:, [u, w]] * np.array([1.0, sign])
 
     def turn(a, b, c):
         return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
 
     idx = list(range(len(k)))
     tris = []
-    guard = 0
-    while len(idx) > 3 and guard < 10 * len(k) * len(k):
-        guard += 1
-        cut = None
+    while len(idx) > 3:
         m = len(idx)
-        for s in range(m):
-            j = (s + 1) % m                    # start with vertex 1, as the fan from vertex 0
+        best, best_area = None, None
+        for j in range(m):
             i, l = idx[j - 1], idx[(j + 1) % m]
             a, b, c = q[i], q[idx[j]], q[l]
             if turn(a, b, c) <= 0:
                 continue
-            inside = False
-            for o in idx:
-                if o in (i, idx[j], l):
-                    continue
-                p = q[o]
-                if turn(a, b, p) >= 0 and turn(b, c, p) >= 0 and turn(c, a, p) >= 0:
-                    inside = True
-                    break
-            if not inside:
-                cut = j
-                break
-        if cut is None:                        # degenerate: fall back on the fan of what is left
+            if any(turn(a, b, q[o]) >= 0 and turn(b, c, q[o]) >= 0 and turn(c, a, q[o]) >= 0
+                   for o in idx if o not in (i, idx[j], l)):
+                continue
+            area = np.linalg.norm(np.cross(ex[idx[j]] - ex[i], ex[l] - ex[i]))
+            if best is None or area < best_area * (1 - 1e-12):
+                best, best_area = j, area
+        if best is None:                       # degenerate: the fan of what is left
             break
-        i, l = idx[cut - 1], idx[(cut + 1) % len(idx)]
-        tris.append(np.stack([k[i], k[idx[cut]], k[l]]))
-        del idx[cut]
+        i, l = idx[best - 1], idx[(best + 1) % m]
+        tris.append(np.stack([k[i], k[idx[best]], k[l]]))
+        del idx[best]
     for t in range(1, len(idx) - 1):
         tris.append(np.stack([k[idx[0]], k[idx[t]], k[idx[t + 1]]]))
     return np.stack(tris)
 
 
 def polygon(lat: Lattice, vertices):
-    """GenCase's planar polygon: the triangles of its snapped vertices (:func:`fan`)."""
-    return triangles(lat, fan(snap_vertices(lat, vertices)))
+    """GenCase's ``drawpolygon``: the triangles of its snapped vertices (:func:`fan`); with 4
+    points, the triangles (0, 1, 2) and (0, 2, 3) as ``drawquadri`` (exploration case
+    poly3_quad, where the smallest-ear rule would split it the other way)."""
+    v = np.asarray(vertices, float)
+    k = snap_vertices(lat, v)
+    if len(k) == 4:
+        return triangles(lat, np.stack([k[[0, 1, 2]], k[[0, 2, 3]]]))
+    return triangles(lat, fan(k, v))
 
 
 def segments(lat: Lattice, pts, closed=False):
@@ -521,52 +522,65 @@ def quads(lat: Lattice, quad_list):
 
 def prism(lat: Lattice, pts, surface=True, inside=True):
     """GenCase's ``drawprism``: the triangle of points 0-2, the triangle of points 3-5 and the
-    three side quadrilaterals; the inside (``inside``) only when the first triangle's normal
-    (right hand, 0 -> 1 -> 2) points towards the second one, as GenCase fills it (probe cases
-    ``refused_drawprism_*`` and exploration cases with the points in the other order)."""
-    k = snap_vertices(lat, pts)
-    tris = [np.stack([k[0], k[1], k[2]]), np.stack([k[3], k[4], k[5]])]
-    for i in range(3):
-        j = (i + 1) % 3
-        tris += [np.stack([k[i], k[j], k[j + 3]]), np.stack([k[i], k[j + 3], k[i + 3]])]
-    tris = np.array(tris)
+    three side quadrilaterals (:func:`closed_extrusion`; probe cases ``refused_drawprism_*`` and
+    exploration cases with the points in the other order)."""
+    k = np.asarray(pts, float)
+    return closed_extrusion(lat, k[0:3], k[3:6], surface=surface, inside=inside)
+
+
+def closed_extrusion(lat: Lattice, base, top, skip=(), surface=True, inside=True):
+    """A closed solid between the polygon ``base`` and the polygon ``top`` (the same number of
+    points, in the same order): the two caps (triangulated as :func:`fan`) and one wall (two
+    triangles) between each pair of consecutive points, the last back to the first, all with
+    snapped vertices. ``skip``: parts left out (0: the base cap, 1: the top cap, 2 + i: the wall
+    from point i to point i + 1), as GenCase's ``mask``. The inside is drawn only when nothing is
+    left out and the base's normal (right hand, in the order of its points) points towards the
+    top, as GenCase fills it (drawprism, drawbeach: probe cases ``refused_drawprism_*`` and
+    exploration cases with the points in the other order); draw mode ``solid`` (``surface``
+    False) draws the inside without the points the surface takes."""
+    kb = snap_vertices(lat, base)
+    kt = snap_vertices(lat, top)
+    m = len(kb)
+    parts = []
+    if 0 not in skip:
+        parts.append(fan(kb, base))
+    if 1 not in skip:
+        parts.append(fan(kt, top))
+    for i in range(m):
+        if 2 + i in skip:
+            continue
+        j = (i + 1) % m
+        parts.append(np.stack([np.stack([kb[i], kb[j], kt[j]]), np.stack([kb[i], kt[j], kt[i]])]))
+    if not parts:
+        return _empty()
+    tris = np.concatenate(parts)
     skin = triangles(lat, tris)
     out = [skin] if surface else []
-    if inside:
-        n = np.cross(k[1] - k[0], k[2] - k[0])
-        if n @ (k[3:6].mean(axis=0) - k[0:3].mean(axis=0)) > 0:
+    if inside and not skip:
+        n = np.sum(np.cross(kb, np.roll(kb, -1, axis=0)), axis=0)      # the base's normal
+        if n @ (kt.mean(axis=0) - kb.mean(axis=0)) > 0:
             inner = mesh_inside(lat, tris)
-            # draw mode solid: the inside without the points the surface takes (exploration
-            # case prism3_solid)
             out.append(inner if surface else np.setdiff1d(inner, skin))
     return _union(out)
 
 
 #: the quadrilateral faces of a box given by its 8 corners ``p + s * (x, y, z)``, corner
-#: index ``x + 2 y + 4 z``; each face is drawn as the triangles (q0, q1, q2) and (q0, q2, q3).
-#: The bottom and top faces are split along the diagonal from (xmax, ymin) to (xmin, ymax), as
-#: in GenCase's wire-mode box (probe cases drawmode_box-wire_3d). With this order of vertices
-#: the float-noise ties of matrix_rotatez30-box_3d_dp0.0137 come out as GenCase's.
+#: index ``x + 2 y + 4 z`` (the order in which :func:`fan` meets their vertices)
 BOX_QUADS = {"bottom": (1, 3, 2, 0), "top": (5, 7, 6, 4), "front": (1, 5, 4, 0),
              "back": (3, 7, 6, 2), "left": (2, 6, 4, 0), "right": (3, 7, 5, 1)}
 
 
 def box_turned(lat: Lattice, corners, faces, solid):
-    """A box under a rotation, as GenCase draws it: its 8 (transformed) ``corners`` moved to the
-    nearest lattice points, each face two triangles; ``solid`` adds all faces and the inside
-    (probe cases ``matrix_rotate*``)."""
-    k = snap_vertices(lat, corners)
-    sel = list(BOX_QUADS) if solid else [f for f in BOX_QUADS if f in faces]
-    tris = []
-    for f in sel:
-        a, b, c, d = (k[i] for i in BOX_QUADS[f])
-        tris += [np.stack([a, b, c]), np.stack([a, c, d])]
-    if not tris:
-        return _empty()
-    tris = np.array(tris)
-    out = [triangles(lat, tris)]
+    """A box under a rotation, as GenCase draws it, from its 8 transformed ``corners``:
+    a solid box is the closed solid between its bottom face (corners 0, 1, 3, 2) and its top
+    face (:func:`closed_extrusion`); the faces of a box drawn by faces are each triangulated
+    as a polygon (:func:`fan`, snapped vertices). Probe cases ``matrix_rotate*``; exploration
+    cases box3_rotxy (a turn about (1, 1, 0.5)): the faces match, the solid box by 1-4 points."""
+    c = np.asarray(corners, float)
     if solid:
-        out.append(mesh_inside(lat, tris))
+        return closed_extrusion(lat, c[[0, 1, 3, 2]], c[[4, 5, 7, 6]])
+    k = snap_vertices(lat, c)
+    out = [triangles(lat, fan(k[list(q)], c[list(q)])) for f, q in BOX_QUADS.items() if f in faces]
     return _union(out)
 
 
