@@ -501,6 +501,46 @@ def fam_polygon():
         prof = [(0.0, -1, 0.15), (0.0, -1, 0.0), (0.1, -1, 0.0), (0.2, -1, 0.08)]
         yield name_of("extrude", "profile-layers", 2, dp), 2, dp, case_xml(
             '<setmkbound mk="0" />\n' + points_el("drawextrude", prof, ' closed="false"', ex2), dim=2, dp=dp)
+        # triangle-based commands off the lattice planes (GenCase's snapped-triangle rule), a
+        # concave and non-planar polygons (its triangulation), prisms and beaches (their fill)
+        for v, dim, cmd in _polygon_more():
+            yield name_of(v.split("_")[0], v.split("_")[1], dim, dp), dim, dp, case_xml(
+                '<setmkbound mk="0" />\n' + cmd, dim=dim, dp=dp)
+
+
+def _polygon_more():
+    """(family_variant, dim, commands) of the extra polygon / extrude cases."""
+    prism = [(0, 0, 0), (0.1, 0, 0), (0, 0.1, 0), (0, 0, 0.05), (0.1, 0, 0.05), (0, 0.1, 0.05)]
+    beach = [(0.0, 0.03, 0.1), (0.0, 0.03, 0.0), (0.1, 0.03, 0.0), (0.15, 0.03, 0.05)]
+    below = [(x, -0.03, z) for x, _, z in beach]
+    turn = '<move x="0.06" y="0.03" z="0.02" />\n<rotate ang="25" x="1" y="1" z="0.5" />\n'
+    return [
+        ("polygon_concave", 2, points_el("drawpolygon", [(0.0, 0, 0.0), (0.2, 0, 0.0), (0.2, 0, 0.15),
+                                                         (0.1, 0, 0.04), (0.0, 0, 0.15)])),
+        ("polygon_nonplanar-pentagon", 3, points_el("drawpolygon", [
+            (0.0, 0.0, 0.0), (0.12, 0.02, 0.03), (0.14, 0.1, 0.06), (0.05, 0.13, 0.08), (-0.01, 0.07, 0.03)])),
+        ("polygon_nonplanar-hexagon", 3, points_el("drawpolygon", [
+            (0.0, 0.0, 0.02), (0.1, -0.01, 0.0), (0.16, 0.05, 0.05), (0.13, 0.12, 0.01), (0.05, 0.14, 0.07),
+            (-0.02, 0.08, 0.03)])),
+        ("polygon_tilted-triangle", 3, points_el("drawtriangle", [
+            (0.01, 0.0, 0.01), (0.13, 0.03, 0.02), (0.04, 0.12, 0.09)])),
+        ("polygon_nonplanar-quadri", 3, points_el("drawquadri", [
+            (0.0, 0.0, 0.0), (0.12, 0.0, 0.03), (0.12, 0.1, 0.0), (0.0, 0.1, 0.05)])),
+        ("polygon_line", 3, points_el("drawline", [(0.011, 0.023, 0.0), (0.15, 0.1, 0.13)])),
+        ("polygon_prism-reversed", 3, points_el("drawprism", [prism[i] for i in (2, 1, 0, 5, 4, 3)])),
+        ("polygon_prism-face", 3, '<setdrawmode mode="face" />\n' + points_el("drawprism", prism)),
+        ("polygon_prism-solid", 3, '<setdrawmode mode="solid" />\n' + points_el("drawprism", prism)),
+        ("polygon_beach", 3, points_el("drawbeach", beach)),
+        ("polygon_beach-below", 3, points_el("drawbeach", below)),
+        ("polygon_beach-mask5", 3, points_el("drawbeach", beach, ' mask="5"')),
+        ("polygon_beach-mask1", 2, points_el("drawbeach", [(0, -1, 0.1), (0, -1, 0), (0.1, -1, 0), (0.2, -1, 0.05)],
+                                             ' mask="1"')),
+        ("polygon_turned-box-faces", 3, turn + box("left | top | front", (0, 0, 0), (0.07, 0.05, 0.04))),
+        ("extrude_closed-turned-layers", 3, '<move x="0.05" y="0.02" z="0.03" />\n'
+         '<rotate ang="35" x="1" y="0" z="0" />\n'
+         + points_el("drawextrude", [(0.01, 0.01, 0.0), (0.09, 0.02, 0.0), (0.04, 0.08, 0.0)], ' closed="true"',
+                     '\n    <extrude x="0" y="0" z="0.06" />\n    <layers vdp="0,1,-1" />')),
+    ]
 
 
 def fam_state():
