@@ -562,7 +562,7 @@ class Drawer:
         """GenCase's beach: the profile (its points, taken as a closed polygon) extruded along
         the local y axis to y = 0, as a closed solid (shapes.closed_extrusion with the base at
         y = 0); ``mask`` bits: 1 the cap at y = 0, 2 the cap of the points, 4, 8, ... the walls
-        from each point to the next (exploration cases, /work/notes/poly.md)."""
+        from each point to the next (probe cases ``polygon_beach*``, ``refused_drawbeach_2d``)."""
         r = self.r
         r.check_attrs(el, ("objname", "mask"))
         r.children(el, {"point"})

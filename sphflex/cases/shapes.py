@@ -334,8 +334,9 @@ def cylinder_free(lat: Lattice, p1, p2, radius: float):
 #: than TRI_REACH dp from the triangle's plane whose projection on it lies less than TRI_REACH dp
 #: from the triangle (a segment for a line: the distance to it): measured on all the
 #: ``polygon``, ``extrude``, rotated-box ``matrix`` and ``refused_draw*`` probe cases
-#: (docs/gencase-probes.md); every value in (0.5992, 0.6] fits, and points at exactly 0.6 dp go
-#: either way (float noise).
+#: (docs/gencase-probes.md): included points reach up to 0.599987 dp, excluded ones start at
+#: 0.600114 dp; points at exactly 0.6 dp go either way by float noise, which
+#: :func:`_tri_reach` reproduces for the distance to the plane (not for the in-plane distance).
 TRI_REACH = 0.6
 
 
@@ -447,9 +448,10 @@ def fan(k, exact=None):
     ears (a vertex whose triangle with its two neighbours turns the polygon's way and holds no
     other vertex), the one whose triangle has the smallest area, measured on the unsnapped
     vertices ``exact`` (default ``k``), is cut off first (the earliest on a tie), and so on.
-    Measured on non-planar exploration polygons (5 and 6 points) and beach caps; a concave
-    polygon is not filled across its notch (exploration case poly2_concave). The turning is
-    judged in the plane of the polygon's largest projection."""
+    Measured on non-planar polygons and beach caps (probe cases polygon_nonplanar-pentagon_3d,
+    polygon_nonplanar-hexagon_3d, polygon_beach*); a concave polygon is not filled across its
+    notch (polygon_concave_2d). The turning is judged in the plane of the polygon's largest
+    projection."""
     k = np.asarray(k, float)
     if len(k) < 3:
         return np.stack([k[0], k[-1], k[-1]])[None]
@@ -494,8 +496,8 @@ def fan(k, exact=None):
 
 def polygon(lat: Lattice, vertices):
     """GenCase's ``drawpolygon``: the triangles of its snapped vertices (:func:`fan`); with 4
-    points, the triangles (0, 1, 2) and (0, 2, 3) as ``drawquadri`` (exploration case
-    poly3_quad, where the smallest-ear rule would split it the other way)."""
+    points, the triangles (0, 1, 2) and (0, 2, 3) as ``drawquadri`` (probe case
+    polygon_nonplanar-quad_3d, where the smallest-ear rule would split it the other way)."""
     v = np.asarray(vertices, float)
     k = snap_vertices(lat, v)
     if len(k) == 4:
@@ -522,8 +524,8 @@ def quads(lat: Lattice, quad_list):
 
 def prism(lat: Lattice, pts, surface=True, inside=True):
     """GenCase's ``drawprism``: the triangle of points 0-2, the triangle of points 3-5 and the
-    three side quadrilaterals (:func:`closed_extrusion`; probe cases ``refused_drawprism_*`` and
-    exploration cases with the points in the other order)."""
+    three side quadrilaterals (:func:`closed_extrusion`; probe cases ``refused_drawprism_*``,
+    ``polygon_prism-*``)."""
     k = np.asarray(pts, float)
     return closed_extrusion(lat, k[0:3], k[3:6], surface=surface, inside=inside)
 
@@ -535,9 +537,9 @@ def closed_extrusion(lat: Lattice, base, top, skip=(), surface=True, inside=True
     snapped vertices. ``skip``: parts left out (0: the base cap, 1: the top cap, 2 + i: the wall
     from point i to point i + 1), as GenCase's ``mask``. The inside is drawn only when nothing is
     left out and the base's normal (right hand, in the order of its points) points towards the
-    top, as GenCase fills it (drawprism, drawbeach: probe cases ``refused_drawprism_*`` and
-    exploration cases with the points in the other order); draw mode ``solid`` (``surface``
-    False) draws the inside without the points the surface takes."""
+    top, as GenCase fills it (probe cases ``refused_drawprism_*``, ``polygon_prism-reversed_3d``,
+    ``polygon_beach*``); draw mode ``solid`` (``surface`` False) draws the inside without the
+    points the surface takes (``polygon_prism-solid_3d``)."""
     kb = snap_vertices(lat, base)
     kt = snap_vertices(lat, top)
     m = len(kb)
@@ -574,8 +576,8 @@ def box_turned(lat: Lattice, corners, faces, solid):
     """A box under a rotation, as GenCase draws it, from its 8 transformed ``corners``:
     a solid box is the closed solid between its bottom face (corners 0, 1, 3, 2) and its top
     face (:func:`closed_extrusion`); the faces of a box drawn by faces are each triangulated
-    as a polygon (:func:`fan`, snapped vertices). Probe cases ``matrix_rotate*``; exploration
-    cases box3_rotxy (a turn about (1, 1, 0.5)): the faces match, the solid box by 1-4 points."""
+    as a polygon (:func:`fan`, snapped vertices). Probe cases ``matrix_rotate*`` and
+    ``polygon_turned-box-faces_3d`` match; ``polygon_turned-box-solid_3d`` differs by 1-2 points."""
     c = np.asarray(corners, float)
     if solid:
         return closed_extrusion(lat, c[[0, 1, 3, 2]], c[[4, 5, 7, 6]])

@@ -535,7 +535,10 @@ def _polygon_more():
         ("polygon_beach-mask5", 3, points_el("drawbeach", beach, ' mask="5"')),
         ("polygon_beach-mask1", 2, points_el("drawbeach", [(0, -1, 0.1), (0, -1, 0), (0.1, -1, 0), (0.2, -1, 0.05)],
                                              ' mask="1"')),
+        ("polygon_nonplanar-quad", 3, points_el("drawpolygon", [
+            (0.0, 0.0, 0.0), (0.13, 0.01, 0.05), (0.14, 0.12, 0.0), (0.01, 0.11, 0.06)])),
         ("polygon_turned-box-faces", 3, turn + box("left | top | front", (0, 0, 0), (0.07, 0.05, 0.04))),
+        ("polygon_turned-box-solid", 3, turn + box("solid", (0, 0, 0), (0.07, 0.05, 0.04))),
         ("extrude_closed-turned-layers", 3, '<move x="0.05" y="0.02" z="0.03" />\n'
          '<rotate ang="35" x="1" y="0" z="0" />\n'
          + points_el("drawextrude", [(0.01, 0.01, 0.0), (0.09, 0.02, 0.0), (0.04, 0.08, 0.0)], ' closed="true"',
