@@ -389,14 +389,23 @@ def _tri_reach(lat: Lattice, q, a, b, c, reach):
     return (hw < reach * dp) & (din < r2)
 
 
-def _tri_block(lat: Lattice, kmin, kmax, margin):
+def _tri_blocks(lat: Lattice, kmin, kmax, margin, chunk=2_000_000):
+    """The lattice cells of the box ``[kmin - margin, kmax + margin]`` (lattice coordinates),
+    in slabs along z of at most about ``chunk`` cells (bounded memory for big shapes)."""
     lo = np.maximum(np.floor(kmin - margin).astype(np.int64), 0)
     hi = np.minimum(np.ceil(kmax + margin).astype(np.int64), lat.n - 1)
     if lat.dim == 2:
         lo[1], hi[1] = 0, 0
         if kmin[1] - margin > 0 or kmax[1] + margin < 0:
-            return _empty()
-    return lat.block_cells(lo, hi)
+            return
+    if np.any(hi < lo):
+        return
+    per_z = int((hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1))
+    check_count(per_z * int(hi[2] - lo[2] + 1), "the shape's bounding box")
+    step = max(chunk // per_z, 1)
+    for z0 in range(int(lo[2]), int(hi[2]) + 1, step):
+        z1 = min(z0 + step - 1, int(hi[2]))
+        yield lat.block_cells((lo[0], lo[1], z0), (hi[0], hi[1], z1))
 
 
 def triangles(lat: Lattice, tris):
@@ -406,11 +415,9 @@ def triangles(lat: Lattice, tris):
     for a, b, c in np.asarray(tris, float).reshape(-1, 3, 3):
         kmin = np.minimum(np.minimum(a, b), c)
         kmax = np.maximum(np.maximum(a, b), c)
-        lin = _tri_block(lat, kmin, kmax, TRI_REACH)
-        if not lin.size:
-            continue
-        q = lat.unlinear(lin).astype(np.float64)
-        out.append(lin[_tri_reach(lat, q, a, b, c, TRI_REACH)])
+        for lin in _tri_blocks(lat, kmin, kmax, TRI_REACH):
+            q = lat.unlinear(lin).astype(np.float64)
+            out.append(lin[_tri_reach(lat, q, a, b, c, TRI_REACH)])
     return _union(out)
 
 
@@ -420,27 +427,25 @@ def mesh_inside(lat: Lattice, tris):
     tris = np.asarray(tris, float).reshape(-1, 3, 3)
     if not len(tris):
         return _empty()
-    kmin = tris.reshape(-1, 3).min(axis=0)
-    kmax = tris.reshape(-1, 3).max(axis=0)
-    lin = _tri_block(lat, kmin, kmax, 0.0)
-    if not lin.size:
-        return _empty()
-    q = lat.unlinear(lin).astype(np.float64)
     ray = np.array([1.0, 0.0001234567, 0.0002345678])
-    count = np.zeros(len(q), dtype=np.int64)
-    for a, b, c in tris:
-        e1, e2 = b - a, c - a
-        h = np.cross(ray, e2)
-        det = e1 @ h
-        if det == 0:
-            continue
-        s = q - a
-        u = (s @ h) / det
-        w = np.cross(s, e1)
-        v = (w @ ray) / det
-        t = (w @ e2) / det
-        count += (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0)
-    return lin[count % 2 == 1]
+    out = []
+    for lin in _tri_blocks(lat, tris.reshape(-1, 3).min(axis=0), tris.reshape(-1, 3).max(axis=0), 0.0):
+        q = lat.unlinear(lin).astype(np.float64)
+        count = np.zeros(len(q), dtype=np.int64)
+        for a, b, c in tris:
+            e1, e2 = b - a, c - a
+            h = np.cross(ray, e2)
+            det = e1 @ h
+            if det == 0:
+                continue
+            s = q - a
+            u = (s @ h) / det
+            w = np.cross(s, e1)
+            v = (w @ ray) / det
+            t = (w @ e2) / det
+            count += (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0)
+        out.append(lin[count % 2 == 1])
+    return _union(out)
 
 
 def fan(k, exact=None):
