@@ -124,7 +124,8 @@ def load_case(path: str, dp: float | None = None, variables=None) -> Case:
     motions = motion_mod.read_motion(r, parts.get("motion"), os.path.dirname(os.path.abspath(path)))
     pos, labels = canvas.points()
     if len(labels) == 0:
-        raise r.error(gparts["commands"], "the case yields no particles")
+        why = "".join(f"; {w}" for w in drawer.warnings)
+        raise r.error(gparts["commands"], "the case yields no particles" + why)
 
     execution = sections.get("execution")
     special_el, params_el = None, None

@@ -10,8 +10,9 @@ Inclusion rules (see ``docs/gencase-conventions.md``):
 * spheres and cylinders are drawn about lattice points (the one nearest a sphere's centre, those
   nearest a cylinder's axis ends) with the radius rounded to whole dp: see :data:`SPHERE_REACH`
   and :data:`CYL_REACH`;
-* planar polygons (drawpolygon, drawextrude faces, rotated box faces) take the cells that
-  contain a sample of the polygon, sampled at dp/4 including its edges.
+* faceted shapes (drawpolygon, drawtriangle, drawquadri, drawline, drawprism, drawbeach,
+  drawextrude, rotated boxes) are triangles with their vertices moved to the nearest lattice
+  point; they take the points closer than 0.6 dp to a triangle (:data:`TRI_REACH`).
 """
 from __future__ import annotations
 
@@ -441,134 +442,310 @@ def cylinder_free(lat: Lattice, p1, p2, radius: float):
     return pts
 
 
-def polygon_samples(vertices, step: float):
-    """Points sampling a planar polygon (fan-triangulated from vertex 0) and its edges at ``step``."""
-    v = np.asarray(vertices, float)
-    out = [v]
-    m = len(v)
-    # samples of the fan triangles and edges, counted before they are made
-    edge = np.linalg.norm(v - v[0], axis=1) / step
-    check_count(sum((edge[i] + 2) * (edge[i + 1] + 2) for i in range(1, m - 1))
-                + np.linalg.norm(np.roll(v, -1, axis=0) - v, axis=1).sum() / step + m, "the polygon")
-    for i in range(m):
-        a, b = v[i], v[(i + 1) % m]
-        n = max(int(np.ceil(np.linalg.norm(b - a) / step)), 1)
-        s = np.linspace(0.0, 1.0, n + 1)[:, None]
-        out.append(a + s * (b - a))
-    for i in range(1, m - 1):
-        a, b, c = v[0], v[i], v[i + 1]
-        la, lb = np.linalg.norm(b - a), np.linalg.norm(c - a)
-        na = max(int(np.ceil(la / step)), 1)
-        nb = max(int(np.ceil(lb / step)), 1)
-        s, t = np.meshgrid(np.linspace(0, 1, na + 1), np.linspace(0, 1, nb + 1), indexing="ij")
-        keep = (s + t) <= 1 + 1e-12
-        s, t = s[keep][:, None], t[keep][:, None]
-        out.append(a + s * (b - a) + t * (c - a))
-    return np.concatenate(out)
+#: GenCase draws planar and faceted shapes (polygons, triangles, quadrilaterals, lines, prisms,
+#: beaches, extrusions, rotated boxes) as triangles whose vertices it first moves to the nearest
+#: lattice point (halves up, as :func:`~.lattice.cell_of`), and takes the lattice points less
+#: than TRI_REACH dp from the triangle's plane whose projection on it lies less than TRI_REACH dp
+#: from the triangle (a segment for a line: the distance to it): measured on all the
+#: ``polygon``, ``extrude``, rotated-box ``matrix`` and ``refused_draw*`` probe cases
+#: (docs/gencase-probes.md): included points reach up to 0.599987 dp, excluded ones start at
+#: 0.600114 dp; points at exactly 0.6 dp go either way by float noise, which
+#: :func:`_tri_reach` reproduces for the distance to the plane (not for the in-plane distance).
+TRI_REACH = 0.6
+
+
+def snap_vertices(lat: Lattice, pts):
+    """The lattice coordinates (units of dp from pointmin, whole numbers) of the lattice points
+    nearest ``pts`` (GenCase moves a triangle's vertices there before drawing it)."""
+    return cell_of(lat.coord(np.asarray(pts, float).reshape(-1, 3))).astype(np.float64)
+
+
+def _seg_d2(p, a, b):
+    ab = b - a
+    den = ab @ ab
+    if den == 0:
+        r = p - a
+        return np.einsum("ij,ij->i", r, r)
+    t = np.clip(((p - a) @ ab) / den, 0.0, 1.0)
+    r = p - (a + t[:, None] * ab)
+    return np.einsum("ij,ij->i", r, r)
+
+
+def _tri_reach(lat: Lattice, q, a, b, c, reach):
+    """Which lattice points ``q`` (N, 3, lattice coordinates) GenCase's triangle ``abc``
+    (snapped, lattice coordinates) takes: less than ``reach`` dp from the triangle's plane, and
+    their projection on it less than ``reach`` dp from the triangle (edges and corners rounded);
+    a degenerate triangle (a segment or a point): less than ``reach`` dp from it.
+
+    The distance to the plane is computed in metres as ``|n.P - n.A| / |n|`` with
+    ``n = (B - A) x (C - A)`` (the vertices and points at ``pointmin + k dp``): of the
+    arithmetic tried, this is the one that decides the points at exactly ``reach`` dp from the
+    plane as GenCase does (45 of the 46 such probe points)."""
+    r2 = reach * reach
+    n = np.cross(b - a, c - a)
+    nn = n @ n
+    if nn == 0:
+        d2 = np.minimum(np.minimum(_seg_d2(q, a, b), _seg_d2(q, b, c)), _seg_d2(q, c, a))
+        return d2 < r2
+    h = (q - a) @ n
+    p = q - (h / nn)[:, None] * n          # the projection on the triangle's plane
+    s1 = np.cross(b - a, p - a) @ n
+    s2 = np.cross(c - b, p - b) @ n
+    s3 = np.cross(a - c, p - c) @ n
+    inner = (s1 >= 0) & (s2 >= 0) & (s3 >= 0)
+    din = np.where(inner, 0.0, np.minimum(np.minimum(_seg_d2(p, a, b), _seg_d2(p, b, c)),
+                                           _seg_d2(p, c, a)))
+    dp = lat.dp
+    aw, bw, cw = (lat.pmin + v * dp for v in (a, b, c))
+    nw = np.cross(bw - aw, cw - aw)
+    pw = lat.pmin + q * dp
+    hw = np.abs(pw @ nw - nw @ aw) / math.sqrt(nw @ nw)
+    return (hw < reach * dp) & (din < r2)
+
+
+def _tri_blocks(lat: Lattice, kmin, kmax, margin, chunk=2_000_000):
+    """The lattice cells of the box ``[kmin - margin, kmax + margin]`` (lattice coordinates),
+    in slabs along z of at most about ``chunk`` cells (bounded memory for big shapes)."""
+    lo = np.maximum(np.floor(kmin - margin).astype(np.int64), 0)
+    hi = np.minimum(np.ceil(kmax + margin).astype(np.int64), lat.n - 1)
+    if lat.dim == 2:
+        lo[1], hi[1] = 0, 0
+        if kmin[1] - margin > 0 or kmax[1] + margin < 0:
+            return
+    if np.any(hi < lo):
+        return
+    per_z = int((hi[0] - lo[0] + 1) * (hi[1] - lo[1] + 1))
+    check_count(per_z * int(hi[2] - lo[2] + 1), "the shape's bounding box")
+    step = max(chunk // per_z, 1)
+    for z0 in range(int(lo[2]), int(hi[2]) + 1, step):
+        z1 = min(z0 + step - 1, int(hi[2]))
+        yield lat.block_cells((lo[0], lo[1], z0), (hi[0], hi[1], z1))
+
+
+def triangles(lat: Lattice, tris):
+    """Cells of GenCase's triangles ``tris`` (M, 3, 3) given in snapped lattice coordinates
+    (:func:`snap_vertices`): the points closer than :data:`TRI_REACH` dp to one of them."""
+    out = []
+    for a, b, c in np.asarray(tris, float).reshape(-1, 3, 3):
+        kmin = np.minimum(np.minimum(a, b), c)
+        kmax = np.maximum(np.maximum(a, b), c)
+        for lin in _tri_blocks(lat, kmin, kmax, TRI_REACH):
+            q = lat.unlinear(lin).astype(np.float64)
+            out.append(lin[_tri_reach(lat, q, a, b, c, TRI_REACH)])
+    return _union(out)
+
+
+def mesh_inside(lat: Lattice, tris):
+    """Lattice points inside the closed triangle mesh ``tris`` (snapped lattice coordinates):
+    odd number of crossings of a ray in a direction no lattice line follows."""
+    tris = np.asarray(tris, float).reshape(-1, 3, 3)
+    if not len(tris):
+        return _empty()
+    ray = np.array([1.0, 0.0001234567, 0.0002345678])
+    out = []
+    for lin in _tri_blocks(lat, tris.reshape(-1, 3).min(axis=0), tris.reshape(-1, 3).max(axis=0), 0.0):
+        q = lat.unlinear(lin).astype(np.float64)
+        count = np.zeros(len(q), dtype=np.int64)
+        for a, b, c in tris:
+            e1, e2 = b - a, c - a
+            h = np.cross(ray, e2)
+            det = e1 @ h
+            if det == 0:
+                continue
+            s = q - a
+            u = (s @ h) / det
+            w = np.cross(s, e1)
+            v = (w @ ray) / det
+            t = (w @ e2) / det
+            count += (u >= 0) & (v >= 0) & (u + v <= 1) & (t > 0)
+        out.append(lin[count % 2 == 1])
+    return _union(out)
+
+
+def fan(k, exact=None):
+    """Triangles of a polygon's snapped vertices ``k`` (M, 3) by ear clipping as GenCase: of the
+    ears (a vertex whose triangle with its two neighbours turns the polygon's way and holds no
+    other vertex), the one whose triangle has the smallest area, measured on the unsnapped
+    vertices ``exact`` (default ``k``), is cut off first (the earliest on a tie), and so on.
+    Measured on non-planar polygons and beach caps (probe cases polygon_nonplanar-pentagon_3d,
+    polygon_nonplanar-hexagon_3d, polygon_beach*); a concave polygon is not filled across its
+    notch (polygon_concave_2d). The turning is judged in the plane of the polygon's largest
+    projection."""
+    k = np.asarray(k, float)
+    if len(k) < 3:
+        return np.stack([k[0], k[-1], k[-1]])[None]
+    ex = k if exact is None else np.asarray(exact, float)
+    # Newell's normal: the plane to work in
+    nrm = np.sum(np.cross(ex, np.roll(ex, -1, axis=0)), axis=0)
+    drop = int(np.argmax(np.abs(nrm)))
+    u, w = [a for a in range(3) if a != drop]
+    sign = 1.0 if nrm[drop] >= 0 else -1.0
+    if drop == 1:
+        sign = -sign                      # (z, x) is the right-handed pair about y
+    q = ex[:, [u, w]] * np.array([1.0, sign])
+
+    def turn(a, b, c):
+        return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+
+    idx = list(range(len(k)))
+    tris = []
+    while len(idx) > 3:
+        m = len(idx)
+        best, best_area = None, None
+        for j in range(m):
+            i, l = idx[j - 1], idx[(j + 1) % m]
+            a, b, c = q[i], q[idx[j]], q[l]
+            if turn(a, b, c) <= 0:
+                continue
+            if any(turn(a, b, q[o]) >= 0 and turn(b, c, q[o]) >= 0 and turn(c, a, q[o]) >= 0
+                   for o in idx if o not in (i, idx[j], l)):
+                continue
+            area = np.linalg.norm(np.cross(ex[idx[j]] - ex[i], ex[l] - ex[i]))
+            if best is None or area < best_area * (1 - 1e-12):
+                best, best_area = j, area
+        if best is None:                       # degenerate: the fan of what is left
+            break
+        i, l = idx[best - 1], idx[(best + 1) % m]
+        tris.append(np.stack([k[i], k[idx[best]], k[l]]))
+        del idx[best]
+    for t in range(1, len(idx) - 1):
+        tris.append(np.stack([k[idx[0]], k[idx[t]], k[idx[t + 1]]]))
+    return np.stack(tris)
 
 
 def polygon(lat: Lattice, vertices):
-    """Cells touched by a planar polygon (sampled at dp/4; in 2-D cut by the case plane)."""
+    """GenCase's ``drawpolygon``: the triangles of its snapped vertices (:func:`fan`); with 4
+    points, the triangles (0, 1, 2) and (0, 2, 3) as ``drawquadri`` (probe case
+    polygon_nonplanar-quad_3d, where the smallest-ear rule would split it the other way)."""
     v = np.asarray(vertices, float)
-    if lat.dim == 2:
-        v2 = _cut_plane(v, lat.pmin[1], lat.dp)
-        if v2 is None:
-            return _empty()
-        if v2.ndim == 2 and len(v2) == 2:   # the polygon crosses the plane: a segment
-            pts = polygon_samples(v2, lat.dp / 4)
-        else:
-            pts = polygon_samples(v2, lat.dp / 4)
-        pts[:, 1] = lat.pmin[1]
-        return lat.cells_of_points(pts)
-    return lat.cells_of_points(polygon_samples(v, lat.dp / 4))
+    k = snap_vertices(lat, v)
+    if len(k) == 4:
+        return triangles(lat, np.stack([k[[0, 1, 2]], k[[0, 2, 3]]]))
+    return triangles(lat, fan(k, v))
 
 
-def _cut_plane(v, y0, dp):
-    """Intersection of a planar polygon with the 2-D case plane ``y = y0``.
+def segments(lat: Lattice, pts, closed=False):
+    """GenCase's lines between consecutive points (snapped): points closer than TRI_REACH dp."""
+    k = snap_vertices(lat, pts)
+    n = len(k) if closed else len(k) - 1
+    tris = [np.stack([k[i], k[(i + 1) % len(k)], k[(i + 1) % len(k)]]) for i in range(n)]
+    return triangles(lat, np.array(tris)) if tris else _empty()
 
-    Returns the polygon itself when it lies in the plane's slab, the segment where it crosses
-    the plane, or ``None``.
-    """
-    y = v[:, 1]
-    if np.all(np.abs(y - y0) < 0.5 * dp):
-        return v.copy()
-    pts = []
-    m = len(v)
+
+def quads(lat: Lattice, quad_list):
+    """Triangles ``(q0, q1, q2)``, ``(q0, q2, q3)`` of each quadrilateral (snapped vertices)."""
+    tris = []
+    for q in quad_list:
+        k = snap_vertices(lat, q)
+        tris += [np.stack([k[0], k[1], k[2]]), np.stack([k[0], k[2], k[3]])]
+    return np.array(tris).reshape(-1, 3, 3)
+
+
+def prism(lat: Lattice, pts, surface=True, inside=True):
+    """GenCase's ``drawprism``: the triangle of points 0-2, the triangle of points 3-5 and the
+    three side quadrilaterals (:func:`closed_extrusion`; probe cases ``refused_drawprism_*``,
+    ``polygon_prism-*``)."""
+    k = np.asarray(pts, float)
+    return closed_extrusion(lat, k[0:3], k[3:6], surface=surface, inside=inside)
+
+
+def closed_extrusion(lat: Lattice, base, top, skip=(), surface=True, inside=True):
+    """A closed solid between the polygon ``base`` and the polygon ``top`` (the same number of
+    points, in the same order): the two caps (triangulated as :func:`fan`) and one wall (two
+    triangles) between each pair of consecutive points, the last back to the first, all with
+    snapped vertices. ``skip``: parts left out (0: the base cap, 1: the top cap, 2 + i: the wall
+    from point i to point i + 1), as GenCase's ``mask``. The inside is drawn only when nothing is
+    left out and the base's normal (right hand, in the order of its points) points towards the
+    top, as GenCase fills it (probe cases ``refused_drawprism_*``, ``polygon_prism-reversed_3d``,
+    ``polygon_beach*``); draw mode ``solid`` (``surface`` False) draws the inside without the
+    points the surface takes (``polygon_prism-solid_3d``)."""
+    kb = snap_vertices(lat, base)
+    kt = snap_vertices(lat, top)
+    m = len(kb)
+    parts = []
+    if 0 not in skip:
+        parts.append(fan(kb, base))
+    if 1 not in skip:
+        parts.append(fan(kt, top))
     for i in range(m):
-        a, b = v[i], v[(i + 1) % m]
-        da, db = a[1] - y0, b[1] - y0
-        if da == 0:
-            pts.append(a)
-        if (da < 0 < db) or (db < 0 < da):
-            t = da / (da - db)
-            pts.append(a + t * (b - a))
-    if not pts:
-        return None
-    pts = np.unique(np.round(np.array(pts), 12), axis=0)
-    if len(pts) == 1:
-        return pts
-    # the extreme points of the crossing give the segment
-    d = pts - pts[0]
-    axis = np.argmax(np.ptp(pts, axis=0))
-    return np.array([pts[np.argmin(d[:, axis])], pts[np.argmax(d[:, axis])]])
+        if 2 + i in skip:
+            continue
+        j = (i + 1) % m
+        parts.append(np.stack([np.stack([kb[i], kb[j], kt[j]]), np.stack([kb[i], kt[j], kt[i]])]))
+    if not parts:
+        return _empty()
+    tris = np.concatenate(parts)
+    skin = triangles(lat, tris)
+    out = [skin] if surface else []
+    if inside and not skip:
+        n = np.sum(np.cross(kb, np.roll(kb, -1, axis=0)), axis=0)      # the base's normal
+        if n @ (kt.mean(axis=0) - kb.mean(axis=0)) > 0:
+            inner = mesh_inside(lat, tris)
+            out.append(inner if surface else np.setdiff1d(inner, skin))
+    return _union(out)
 
 
-def prism_solid(lat: Lattice, base, extrude):
-    """Cells of the solid extrusion of the closed polygon ``base`` along ``extrude``.
+#: the quadrilateral faces of a box given by its 8 corners ``p + s * (x, y, z)``, corner
+#: index ``x + 2 y + 4 z`` (the order in which :func:`fan` meets their vertices)
+BOX_QUADS = {"bottom": (1, 3, 2, 0), "top": (5, 7, 6, 4), "front": (1, 5, 4, 0),
+             "back": (3, 7, 6, 2), "left": (2, 6, 4, 0), "right": (3, 7, 5, 1)}
 
-    A cell is inside when its point, projected along the extrusion, falls inside the polygon
-    (even-odd rule in the polygon's plane, with a dp/2 margin for the touching rule) and its
-    axial coordinate lies within ``[-dp/2, L + dp/2)``.
-    """
+
+def box_turned(lat: Lattice, corners, faces, solid):
+    """A box under a rotation, as GenCase draws it, from its 8 transformed ``corners``:
+    a solid box is the closed solid between its bottom face (corners 0, 1, 3, 2) and its top
+    face (:func:`closed_extrusion`); the faces of a box drawn by faces are each triangulated
+    as a polygon (:func:`fan`, snapped vertices). Probe cases ``matrix_rotate*`` and
+    ``polygon_turned-box-faces_3d`` match; ``polygon_turned-box-solid_3d`` differs by 1-2 points."""
+    c = np.asarray(corners, float)
+    if solid:
+        return closed_extrusion(lat, c[[0, 1, 3, 2]], c[[4, 5, 7, 6]])
+    k = snap_vertices(lat, c)
+    out = [triangles(lat, fan(k[list(q)], c[list(q)])) for f, q in BOX_QUADS.items() if f in faces]
+    return _union(out)
+
+
+def extrusion(lat: Lattice, base, extrude, closed, offsets=(0.0,)):
+    """GenCase's ``drawextrude``: one wall (two triangles, snapped vertices) per segment of the
+    profile ``base`` along ``extrude`` (the closing segment too when ``closed``), never filled
+    (probe cases ``extrude_closed_3d``); a layer offset ``v`` draws the profile moved ``v`` dp
+    along the walls' normals (mitre joints) in the same way."""
     base = np.asarray(base, float)
     e = np.asarray(extrude, float)
-    length = float(np.linalg.norm(e))
-    u = e / length
-    e1 = base[1] - base[0]
-    e1 -= (e1 @ u) * u
-    e1 /= np.linalg.norm(e1)
-    e2 = np.cross(u, e1)
-    o = base[0]
-    poly2 = np.stack([(base - o) @ e1, (base - o) @ e2], axis=1)
-    allp = np.concatenate([base, base + e])
-    half = 0.5 * lat.dp
-
-    def keep(pos):
-        rel = pos - o
-        t = rel @ u
-        q = np.stack([rel @ e1, rel @ e2], axis=1)
-        m = (t >= -half) & (t < length + half)
-        m &= _inside_polygon(q, poly2) | (_dist_polygon(q, poly2) <= half)
-        return m
-
-    return _chunked(lat, allp.min(axis=0) - half, allp.max(axis=0) + half, keep)
-
-
-def _inside_polygon(q, poly):
-    x, y = q[:, 0], q[:, 1]
-    inside = np.zeros(len(q), dtype=bool)
-    m = len(poly)
-    for i in range(m):
-        x1, y1 = poly[i]
-        x2, y2 = poly[(i + 1) % m]
-        cross = (y1 > y) != (y2 > y)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            xi = x1 + (y - y1) * (x2 - x1) / (y2 - y1)
-        inside ^= cross & (x < xi)
-    return inside
-
-
-def _dist_polygon(q, poly):
-    d = np.full(len(q), np.inf)
-    m = len(poly)
-    for i in range(m):
-        a, b = poly[i], poly[(i + 1) % m]
-        ab = b - a
-        den = ab @ ab
-        t = np.clip(((q - a) @ ab) / den if den > 0 else 0.0, 0, 1)
-        p = a + t[:, None] * ab if np.ndim(t) else a
-        d = np.minimum(d, np.linalg.norm(q - p, axis=1))
-    return d
+    m = len(base)
+    nseg = m if closed else m - 1
+    nrm = []
+    for i in range(nseg):
+        n = np.cross(base[(i + 1) % m] - base[i], e)
+        ln = np.linalg.norm(n)
+        nrm.append(n / ln if ln > 0 else np.zeros(3))
+    out = []
+    for v in offsets:
+        # the layer's profile: each vertex moved so that every segment lies v dp off its own
+        # (mitre joints; the ends of an open profile along their segment's normal), then
+        # snapped as any vertex (probe cases extrude_profile-layers_2d)
+        prof = base.copy()
+        if v:
+            for i in range(m):
+                before = nrm[i - 1] if (i > 0 or closed) else None
+                after = nrm[i] if i < nseg else None
+                if before is None or after is None:
+                    n = after if before is None else before
+                    off = n
+                else:
+                    s_ = before + after
+                    den = s_ @ before
+                    off = s_ / den if den > 1e-12 else after
+                prof[i] = base[i] + off * v * lat.dp
+        k = snap_vertices(lat, prof)
+        ke = snap_vertices(lat, prof + e)
+        tris = []
+        for i in range(nseg):
+            j = (i + 1) % m
+            tris += [np.stack([k[i], k[j], ke[j]]), np.stack([k[i], ke[j], ke[i]])]
+        if tris:
+            out.append(triangles(lat, np.array(tris)))
+    return _union(out)
 
 
 #: GenCase's ellipsoid (``drawellipsoid``): the two points are its foci and ``radius`` the sum of

@@ -164,7 +164,10 @@ def test_mk_out_of_range(tmp_path, case_file):
 def test_draw_without_mk(tmp_path, case_file):
     p = case_file(BOX.replace('<setmkfluid mk="0" />', ''))
     res, out = run_gencase(p, tmp_path)
-    assert_clean_failure(res, out, "give <setmkfluid>")
+    # GenCase skips a draw without a mk; with nothing else drawn the case has no particles, and
+    # the message says why
+    assert_clean_failure(res, out, "the case yields no particles", f"{p}:{line_of(p, '<drawbox>')}: <drawbox>: draws nothing: "
+                         "no <setmkfluid>, <setmkbound> or <setmkvoid> before it")
 
 
 def test_motion_file_missing(tmp_path, case_file):
