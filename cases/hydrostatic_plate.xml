@@ -1,9 +1,9 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!-- Hydrostatic water column on an elastic plate (O'Connor & Rogers 2021, set-up as in
      ../docs/validation.md): a plate of span L and thickness T clamped at both ends into the tank
-     walls, a water column of height H resting on it, the plate's own weight included.
+     walls, a water column of height Hw resting on it, the plate's own weight included.
      Euler-Bernoulli, clamped-clamped, plane strain: w_mid = -q L^4 / (384 D),
-     D = E T^3 / (12 (1 - nu^2)), q = g (rhof H + rhos T).
+     D = E T^3 / (12 (1 - nu^2)), q = g (rhof Hw + rhos T).
 
      The lattice sits on multiples of dp and every particle of the plate stands for a dp x dp
      square across its thickness: its T/dp particle layers (z = 0 .. T-dp) fill exactly T (faces at
@@ -36,13 +36,13 @@
         <mkconfig boundcount="240" fluidcount="10" />
         <geometry>
             <predefinition>
-                <newvar L="1.0" T="0.05" H="2.0" across="10" E="67.5e9" nu="0.3" rhos="2700" />
+                <newvar L="1.0" T="0.05" Hw="2.0" across="10" E="67.5e9" nu="0.3" rhos="2700" />
                 <newvar gradient="2" nwall="4" freeboard="0.1" ddt="2" substeps="0" tmax="0.5" />
             </predefinition>
             <definition dp="#T/across" units_comment="metres (m)">
                 <pointref x="0" y="0" z="0" />
                 <pointmin x="#-(nwall+2)*Dp" y="0" z="#-(nwall+2)*Dp" />
-                <pointmax x="#L+(nwall+2)*Dp" y="0" z="#T+H+freeboard" />
+                <pointmax x="#L+(nwall+2)*Dp" y="0" z="#T+Hw+freeboard" />
             </definition>
             <commands>
                 <mainlist>
@@ -53,12 +53,12 @@
                     <drawbox>
                         <boxfill>solid</boxfill>
                         <point x="#-(nwall-1)*Dp" y="-0.1" z="0" />
-                        <size x="#(nwall-1)*Dp" y="0.2" z="#T+H+freeboard" />
+                        <size x="#(nwall-1)*Dp" y="0.2" z="#T+Hw+freeboard" />
                     </drawbox>
                     <drawbox>
                         <boxfill>solid</boxfill>
                         <point x="#L" y="-0.1" z="0" />
-                        <size x="#(nwall-1)*Dp" y="0.2" z="#T+H+freeboard" />
+                        <size x="#(nwall-1)*Dp" y="0.2" z="#T+Hw+freeboard" />
                     </drawbox>
                     <!-- the plate: T/dp layers at z = 0 .. T-dp, L/dp - 1 columns at x = dp .. L-dp -->
                     <setmkbound mk="1" />
@@ -67,12 +67,12 @@
                         <point x="#Dp" y="-0.1" z="0" />
                         <size x="#L-2*Dp" y="0.2" z="#T-Dp" />
                     </drawbox>
-                    <!-- the water column: H/dp layers from z = T, between the walls -->
+                    <!-- the water column: Hw/dp layers from z = T, between the walls -->
                     <setmkfluid mk="0" />
                     <drawbox>
                         <boxfill>solid</boxfill>
                         <point x="#Dp" y="-0.1" z="#T" />
-                        <size x="#L-2*Dp" y="0.2" z="#H-Dp" />
+                        <size x="#L-2*Dp" y="0.2" z="#Hw-Dp" />
                     </drawbox>
                 </mainlist>
             </commands>

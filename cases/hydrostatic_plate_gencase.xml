@@ -24,35 +24,35 @@
         <mkconfig boundcount="240" fluidcount="10" />
         <geometry>
             <predefinition>
-                <newvar L="1.0" T="0.05" H="2.0" across="10" E="67.5e9" nu="0.3" rhos="2700" />
+                <newvar L="1.0" T="0.05" Hw="2.0" across="10" E="67.5e9" nu="0.3" rhos="2700" />
                 <newvar nwall="4" freeboard="0.1" ddt="2" substeps="0" tmax="0.5" />
             </predefinition>
             <definition dp="#T/across" units_comment="metres (m)">
                 <pointref x="0" y="0" z="0" />
                 <pointmin x="#-(nwall+2)*Dp" y="0" z="#-(nwall+2)*Dp" />
-                <pointmax x="#L+(nwall+2)*Dp" y="0" z="#T+H+freeboard" />
+                <pointmax x="#L+(nwall+2)*Dp" y="0" z="#T+Hw+freeboard" />
             </definition>
             <commands>
                 <mainlist>
                     <setdrawmode mode="full" />
-                    <!-- the water column, from the plate's top face to H above it, wall to wall -->
+                    <!-- the water column, from the plate's top face to Hw above it, wall to wall -->
                     <setmkfluid mk="0" />
                     <drawbox>
                         <boxfill>solid</boxfill>
                         <point x="0" y="-0.1" z="#T" />
-                        <size x="#L" y="0.2" z="#H" />
+                        <size x="#L" y="0.2" z="#Hw" />
                     </drawbox>
                     <!-- tank walls: boxes nwall dp thick touching x = 0 and x = L (the plate's clamps) -->
                     <setmkbound mk="0" />
                     <drawbox>
                         <boxfill>solid</boxfill>
                         <point x="#-nwall*Dp" y="-0.1" z="0" />
-                        <size x="#nwall*Dp" y="0.2" z="#T+H+freeboard" />
+                        <size x="#nwall*Dp" y="0.2" z="#T+Hw+freeboard" />
                     </drawbox>
                     <drawbox>
                         <boxfill>solid</boxfill>
                         <point x="#L" y="-0.1" z="0" />
-                        <size x="#nwall*Dp" y="0.2" z="#T+H+freeboard" />
+                        <size x="#nwall*Dp" y="0.2" z="#T+Hw+freeboard" />
                     </drawbox>
                     <!-- the plate: span L, thickness T -->
                     <setmkbound mk="1" />

@@ -8,7 +8,7 @@ from .conftest import CASES
 #: the scaled hydrostatic plate that fits CI: the standard set-up (cases/hydrostatic_plate.xml)
 #: five times smaller (L = 0.2 m, T = 0.01 m), a softer plate and a 5 cm water column; the same
 #: analytic formula applies (w/T ~ 0.1, a linear problem)
-HYDRO_CI = {"L": 0.2, "T": 0.01, "H": 0.05, "E": 3e7, "rhos": 1000.0, "nu": 0.3, "freeboard": 0.02}
+HYDRO_CI = {"L": 0.2, "T": 0.01, "Hw": 0.05, "E": 3e7, "rhos": 1000.0, "nu": 0.3, "freeboard": 0.02}
 HYDRO_CI_C0 = 10.0      # speed of sound: 14 sqrt(g H), density within 0.5 % of rho0
 
 

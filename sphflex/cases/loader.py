@@ -111,9 +111,10 @@ def load_case(path: str, dp: float | None = None, variables=None) -> Case:
         for el in r.children(pre, {"newvarcte", "newvar", "setvar"}):
             getattr(tmp, "cmd_" + el.tag)(el)
     definition = _read_definition(r, gparts["definition"], dp)
-    _builtin_variables(r, cst, definition)
+    replaced = _builtin_variables(r, cst, definition)
     lat = _lattice(r, gparts["definition"], definition)
     drawer = Drawer(r, lat, mkconfig, drawer_vars)
+    drawer.warnings.extend(replaced)
     canvas = drawer.run_commands(gparts["commands"])
     unknown = sorted(set(overrides) - set(r.variables))
     if unknown:
@@ -417,19 +418,24 @@ def _builtin_variables(r: Reader, cst, d: Definition):
     """The variables GenCase defines once ``<definition>`` is read: ``Dp``, ``PosMin_*``,
     ``PosMax_*`` (set by :func:`_read_definition`), ``H`` (h), ``MassBound``, ``MassFluid``,
     ``Data2D`` (1 in 2-D) and ``Data2DPosy`` (measured: probe newvar_builtin-mass, docs/gencase-probes.md).
-    GenCase's replace a ``<predefinition>`` variable of the same name (probe ``newvar_builtin-H``);
-    sphflex keeps the user's value of ``H``, ``MassBound``, ``MassFluid``, ``Data2D*`` **(choice,
-    not GenCase's rule)**: ``cases/hydrostatic_plate*.xml`` name their water depth ``H``."""
+    GenCase's replace a ``<predefinition>`` variable of the same name (probe ``newvar_builtin-H``),
+    and so do sphflex's; returns a warning for each user variable so replaced."""
     dim = 2 if d.pointmin[1] == d.pointmax[1] else 3
     dp = d.dp
+    replaced = []
     for name, value in (
             ("Data2D", 1.0 if dim == 2 else 0.0), ("Data2DPosy", d.pointmin[1] if dim == 2 else 0.0),
             ("H", _smoothing_length(cst, dim, dp)),
             ("MassBound", cst["massbound"] if cst["massbound"] is not None else cst["rhop0"] * dp ** dim),
             ("MassFluid", cst["massfluid"] if cst["massfluid"] is not None else cst["rhop0"] * dp ** dim)):
-        r.variables.setdefault(name, value)
+        if name in r.variables and r.variables[name] != value:
+            replaced.append(f"{r.path}: <predefinition>: the variable {name} (= {r.variables[name]}) is replaced by "
+                            f"GenCase's own {name} ({value:g}) once <definition> is read, as GenCase does: "
+                            "give yours another name")
+        r.variables[name] = value
     r.constant_names |= {"Dp", "H", "MassBound", "MassFluid", "Data2D", "Data2DPosy",
                          *(f"Pos{m}_{a}" for m in ("Min", "Max") for a in "xyz")}
+    return replaced
 
 
 #: lattice points of pointmin..pointmax a case may span (drawn points are limited separately, by memory)

@@ -25,12 +25,6 @@ CASES = REFERENCE["cases"]
 #: particles missing / extra / with another mk or type than GenCase's). docs/gencase-probes.md
 #: describes each family.
 KNOWN_MISMATCHES = {
-    "newvar_builtin-H_2d_dp0.008":
-        "GenCase's own variable H (smoothing length) replaces the user's H: missing 11, extra 45, wrong 0",
-    "newvar_builtin-H_2d_dp0.01":
-        "GenCase's own variable H (smoothing length) replaces the user's H: missing 9, extra 37, wrong 0",
-    "newvar_builtin-H_2d_dp0.0137":
-        "GenCase's own variable H (smoothing length) replaces the user's H: missing 7, extra 25, wrong 0",
     "polygon_pentagon_2d_dp0.01":
         "a point exactly 0.6 dp from a snapped triangle's edge (in its plane), float noise: missing 1, extra 0, wrong 0",
     "polygon_turned-box-solid_3d_dp0.008":

@@ -240,3 +240,16 @@ def test_a_draw_without_mk_is_skipped_with_a_warning(tmp_path):
         res = CliRunner().invoke(main, cmd)
         line = line_of(path, '<point x="0.6"')
         assert f"sphflex: warning: {path}:{line}: <drawbox>: draws nothing" in res.stderr, res.stderr
+
+
+def test_gencase_own_variables_replace_a_users(tmp_path):
+    # GenCase defines H (the smoothing length), MassBound, MassFluid, Data2D, Data2DPosy once
+    # <definition> is read, replacing a <predefinition> variable of that name (probe cases
+    # newvar_builtin-H_2d): sphflex does the same and warns
+    path = tank(tmp_path)
+    text = open(path).read().replace("<definition", '<predefinition><newvarcte H="0.15" /></predefinition>\n<definition', 1)
+    open(path, "w").write(text)
+    case = load_case(path)
+    assert case.variables["H"] == pytest.approx(case.constants.h, rel=1e-15) and case.constants.h != 0.15
+    assert any("the variable H (= 0.15) is replaced by GenCase's own H" in w for w in case.warnings), case.warnings
+    assert "variable H" in CliRunner().invoke(main, ["check", str(path)]).stderr

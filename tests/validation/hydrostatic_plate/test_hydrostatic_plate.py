@@ -40,7 +40,7 @@ def plate_run(request, tmp_path_factory):
 def test_mid_span_deflection_within_5_percent(plate_run):
     out, case, info = plate_run
     w, periods = mid_deflection(out)
-    ref = hydrostatic_plate_deflection(HYDRO_CI["E"], HYDRO_CI["nu"], HYDRO_CI["T"], HYDRO_CI["L"], HYDRO_CI["H"],
+    ref = hydrostatic_plate_deflection(HYDRO_CI["E"], HYDRO_CI["nu"], HYDRO_CI["T"], HYDRO_CI["L"], HYDRO_CI["Hw"],
                                        rhos=HYDRO_CI["rhos"])
     err = w / ref - 1
     print(f"mid-span deflection {w:.5e} m over {periods} periods, Euler-Bernoulli {ref:.5e} m: {100 * err:+.2f} %")

@@ -27,7 +27,7 @@ def test_coarse_plate_deflection_and_force(tmp_path):
     assert info["status"] == "finished" and info["excluded"] == {"pos": 0, "rho": 0}
     p = np.genfromtxt(tmp_path / "run" / "probes" / "mid.csv", delimiter=";", names=True)
     w, periods = whole_period_mean(p["time_s"], p["uz_0_m"], t_start=0.02)
-    ref = hydrostatic_plate_deflection(HYDRO_CI["E"], HYDRO_CI["nu"], HYDRO_CI["T"], HYDRO_CI["L"], HYDRO_CI["H"],
+    ref = hydrostatic_plate_deflection(HYDRO_CI["E"], HYDRO_CI["nu"], HYDRO_CI["T"], HYDRO_CI["L"], HYDRO_CI["Hw"],
                                        rhos=HYDRO_CI["rhos"])
     assert periods >= 1
     assert w / ref - 1 == pytest.approx(0.064, abs=0.036)        # 2.8 .. 10 % above Euler-Bernoulli

@@ -36,7 +36,7 @@ def test_aluminium_plate_under_water(tmp_path):
     rep = fsi_report(str(tmp_path / "run"), 12, tip=(0.099, 0, 0.004))
     assert rep["max_inside"] == 0
     assert rep["min_detF"] > 0.99
-    ref = hydrostatic_plate_deflection(67.5e9, 0.3, HYDRO_CI["T"], HYDRO_CI["L"], HYDRO_CI["H"], rhos=2700.0)
+    ref = hydrostatic_plate_deflection(67.5e9, 0.3, HYDRO_CI["T"], HYDRO_CI["L"], HYDRO_CI["Hw"], rhos=2700.0)
     p = np.genfromtxt(tmp_path / "run" / "probes" / "mid.csv", delimiter=";", names=True)
     assert np.isfinite(p["uz_0_m"]).all()
     assert np.abs(p["uz_0_m"]).max() < 2.5 * abs(ref)
