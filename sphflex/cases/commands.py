@@ -34,6 +34,29 @@ SPHFLEX_ONLY_VARIABLES = {"Gamma"}
 DEFAULT_DRAW_MODE = "solid"
 
 
+_FILES = "geometry from files"
+_CLIP = "clipping"
+_STATE = "saving and loading generator state"
+_STR = "string variables and messages"
+_MK = "automatic mk numbering and background mk"
+_DP = "local dp constants"
+#: the commands of DualSPHysics' format reference (GenCase_CaseTemplate.xml, <mainlist>/<list>)
+#: that sphflex refuses, with the reason given in the message; every other command of the
+#: reference is drawn as GenCase draws it (tests/unit/cases/test_bad_input.py checks the split)
+NOT_SUPPORTED = {
+    **dict.fromkeys(("drawfilestl", "drawfileply", "drawfilevtk", "drawfilevtm", "drawfilecsv",
+                     "drawbathymetry", "drawfigure", "fillfigure"), _FILES),
+    **dict.fromkeys(("clipbox", "clipdomain", "clipplane", "clipreset"), _CLIP),
+    **dict.fromkeys(("statesave", "stateload", "varssave", "varsload", "mksave", "mkload", "exportvar"), _STATE),
+    **dict.fromkeys(("newvarstr", "newvarstrcte", "setvarstr", "delvar", "printf", "abort"), _STR),
+    **dict.fromkeys(("setmknextfluid", "setmknextbound", "setmknextauto", "setmkbackfluid", "setmkbackbound",
+                     "setmkbackvoid", "setmkbackclear", "setpattern"), _MK),
+    **dict.fromkeys(("setdpctes", "dpctessave", "dpctesload", "dpctesreset"), _DP),
+    **dict.fromkeys(("drawlines", "drawlineto", "setlinebegin", "drawtriangles", "drawtrianglesfan",
+                     "drawtrianglesstrip", "drawpyramid", "drawwave", "fillprism", "redrawnear", "redrawnearbox",
+                     "rotateadv", "rotateline", "setboxlimitmode"), "not implemented yet"),
+}
+
 class _State:
     def __init__(self):
         self.reset_draw()
@@ -109,7 +132,10 @@ class Drawer:
                 if cmd.tag in SHAPE_ONLY:
                     self.r.check_attrs(cmd, SHAPE_ONLY[cmd.tag])
                     continue
-                raise self.r.error(cmd, "unknown or unsupported drawing command", sorted(self.known()))
+                if cmd.tag in NOT_SUPPORTED:
+                    raise self.r.error(cmd, f"a GenCase command that sphflex does not support ({NOT_SUPPORTED[cmd.tag]}; "
+                                            "docs/xml-support.md)", sorted(self.known()))
+                raise self.r.error(cmd, "unknown drawing command", sorted(self.known()))
             try:
                 handler(cmd)
             except DrawError as exc:       # raised below the reader: give it this command's line

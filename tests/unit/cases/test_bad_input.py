@@ -188,3 +188,35 @@ def test_real_process_exit_code(tmp_path, case_file):
     assert "Traceback" not in res.stderr
     assert f"{p}:{line_of(p, 'width')}" in res.stderr
     assert not (tmp_path / "o").exists()
+
+
+def _reference_commands():
+    """The commands of DualSPHysics' XML format reference: the children of its <mainlist>/<list>."""
+    import os
+
+    from lxml import etree
+
+    path = os.path.join(os.path.dirname(__file__), "..", "..", "..", "..", "shared", "dsph", "xml_format",
+                        "GenCase_CaseTemplate.xml")
+    if not os.path.exists(path):
+        return None
+    tree = etree.parse(path, etree.XMLParser(recover=True))     # the template has a '<' in one attribute
+    return sorted({ch.tag for m in tree.iter("mainlist", "list") for ch in m if isinstance(ch.tag, str)})
+
+
+def test_every_command_of_the_format_reference_is_drawn_or_refused_by_name(tmp_path, case_file):
+    import pytest
+
+    from sphflex.cases.commands import NOT_SUPPORTED, Drawer
+
+    cmds = _reference_commands()
+    if cmds is None:
+        pytest.skip("../shared/dsph/xml_format/GenCase_CaseTemplate.xml not here")
+    known = Drawer.known()
+    assert not known & set(NOT_SUPPORTED), "a command is both drawn and listed as not supported"
+    assert set(cmds) == known | set(NOT_SUPPORTED), (set(cmds) - known - set(NOT_SUPPORTED), set(NOT_SUPPORTED) - set(cmds))
+    for tag in sorted(NOT_SUPPORTED):
+        p = case_file(BOX + f"<{tag} />")
+        res, out = run_gencase(p, tmp_path)
+        assert_clean_failure(res, out, f"{p}:{line_of(p, '<' + tag + ' />')}: <{tag}>: a GenCase command that "
+                             f"sphflex does not support ({NOT_SUPPORTED[tag]}")
