@@ -49,6 +49,7 @@ class _State:
         self.mk = None
         self.matrix = np.eye(4)
         self.saved = []
+        self.line_begin = None    # <setlinebegin> point (None: pointmin), before the matrix
 
 
 class Drawer:
@@ -76,6 +77,8 @@ class Drawer:
         self.depth = 0
         self.drawn = []    # (line, command, number of points drawn) for the log
         self.warnings = []  # draws that GenCase silently skips (Case.warnings)
+        self.text_vars = {}      # <newvarstr> / <newvarstrcte> variables (no effect on particles)
+        self.text_constants = set()
 
     # -- entry -----------------------------------------------------------------------------
     def run_commands(self, commands_el):
@@ -135,6 +138,9 @@ class Drawer:
             if must_exist and name in r.constant_names:
                 raise r.error(el, f"variable {name!r} is constant (defined by <newvarcte> or by GenCase "
                                   "itself): <setvar> cannot change it")
+            if name in self.text_vars:
+                raise r.error(el, f"variable {name!r} is a text variable (<newvarstr>): GenCase refuses to "
+                                  "define it again or to give it a number")
             if not must_exist and name in r.variables and name not in SPHFLEX_ONLY_VARIABLES:
                 raise r.error(el, f"variable {name!r} is already defined (GenCase refuses to define a variable "
                                   "twice; change a <newvar> one with <setvar>)")
@@ -156,6 +162,73 @@ class Drawer:
 
     def cmd_setvar(self, el):
         self._setvars(el, must_exist=True)
+
+    # -- text variables and messages (probe family ``more``) ------------------------------
+    def _text_value(self, el, name, raw):
+        """A text variable's value: each innermost ``[name]`` is replaced by that variable's
+        value (text or number) until none is left; anything else between brackets is an error
+        (GenCase v5.0: "The variable 'Dp*100' does not exist", also for the template's
+        ``[Value[c+1]]``); a lone ``[`` stays."""
+        import re
+
+        text = raw
+        for _ in range(1000):
+            m = re.search(r"\[([^\[\]]*)\]", text)
+            if m is None:
+                return text
+            key = m.group(1).strip()
+            if key in self.text_vars:
+                val = self.text_vars[key]
+            elif key in self.r.variables:
+                v = float(self.r.variables[key])
+                val = str(int(v)) if v == int(v) and abs(v) < 1e15 else repr(v)
+            else:
+                raise self.r.error(el, f"text variable {name!r}: [{key}] names no variable (GenCase substitutes "
+                                       "[name] of a defined variable only, no expressions)")
+            text = text[:m.start()] + val + text[m.end():]
+        raise self.r.error(el, f"text variable {name!r}: too many [ ] substitutions")
+
+    def _setvarstr(self, el, must_exist=False, constant=False):
+        """``<newvarstr>`` / ``<newvarstrcte>`` (``constant``) define text variables,
+        ``<setvarstr>`` (``must_exist``) changes one. They draw nothing, and a number cannot be
+        read from them (GenCase: "... is not a numeric variable"). As GenCase (probe cases
+        ``more_strvar*``): a name is defined once, whether text or number ("already exists");
+        ``setvarstr`` refuses a constant, a number variable ("is not a text variable") and an
+        undefined name."""
+        r = self.r
+        for name, raw in el.attrib.items():
+            if name.startswith("_") or name in ("comment", "units_comment"):
+                continue
+            if must_exist:
+                if name in r.variables:
+                    raise r.error(el, f"variable {name!r} is a number variable: <setvarstr> changes text variables only")
+                if name not in self.text_vars:
+                    raise r.error(el, f"text variable {name!r} is not defined (use <newvarstr> first)")
+                if name in self.text_constants:
+                    raise r.error(el, f"text variable {name!r} is constant (<newvarstrcte>): <setvarstr> cannot change it")
+            elif name in self.text_vars or name in r.variables:
+                raise r.error(el, f"variable {name!r} is already defined (GenCase refuses to define a variable twice)")
+            self.text_vars[name] = self._text_value(el, name, raw)
+            if constant:
+                self.text_constants.add(name)
+
+    def cmd_newvarstr(self, el):
+        self._setvarstr(el)
+
+    def cmd_newvarstrcte(self, el):
+        self._setvarstr(el, constant=True)
+
+    def cmd_setvarstr(self, el):
+        self._setvarstr(el, must_exist=True)
+
+    def cmd_printf(self, el):
+        """GenCase prints ``text`` (``\\n`` a line break; no [ ] substitution in v5.0) when the
+        ``if`` expression, if any, is true: no particles. sphflex only checks both."""
+        r = self.r
+        r.check_attrs(el, ("text", "if"))
+        r.str_(el, "text", required=True)
+        if el.get("if") is not None:
+            r.expr(el, el.get("if").strip().lstrip("#"), "attribute 'if'")
 
     # -- settings --------------------------------------------------------------------------
     def cmd_setdrawmode(self, el):
@@ -191,6 +264,37 @@ class Drawer:
 
     def cmd_setmkbound(self, el):
         self._mk(el, "bound")
+
+    def _mknext(self, el, kind):
+        """``<setmknextbound next="true|false">`` (and ``setmknextfluid``): when the current mk is
+        of that kind, the next one (``true``) or the previous one (``false``); otherwise (none
+        set, ``setmkvoid``, the other kind, after ``resetdraw``) mk 0 of that kind. Outside
+        0..count-1 GenCase stops ("Invalid mk value for the rank set"). Measured: probe cases
+        ``more_mknext*``."""
+        r = self.r
+        r.check_attrs(el, ("next",))
+        nxt = r.bool_(el, "next", required=True)
+        mk = self.st.mk + (1 if nxt else -1) if self.st.kind == kind else 0
+        count = self.mkc["fluidcount"] if kind == "fluid" else self.mkc["boundcount"]
+        if not 0 <= mk < count:
+            raise r.error(el, f"<{el.tag}> gives mk{kind}={mk}, outside 0..{count - 1} set by "
+                              f"<mkconfig {kind}count=\"{count}\">")
+        self.st.kind, self.st.mk = kind, mk
+
+    def cmd_setmknextfluid(self, el):
+        self._mknext(el, "fluid")
+
+    def cmd_setmknextbound(self, el):
+        self._mknext(el, "bound")
+
+    def cmd_setmknextauto(self, el):
+        """``auto="false"`` changes nothing (measured). ``auto="true"`` makes GenCase give the next
+        mk to each part it draws a shape with (a solid box takes 12 mk, a triangle 1): refused."""
+        r = self.r
+        r.check_attrs(el, ("auto",))
+        if r.bool_(el, "auto", required=True):
+            raise r.error(el, "<setmknextauto auto=\"true\"> is not supported: GenCase then gives a new mk to every "
+                              "part of a shape it draws (12 for a solid box), which sphflex does not reproduce")
 
     def cmd_setmkvoid(self, el):
         self.r.check_attrs(el)
@@ -599,16 +703,20 @@ class Drawer:
         return pts
 
     def cmd_drawtriangle(self, el):
+        # as a triangle of drawtriangles: its edges in draw mode wire, nothing when it has no
+        # area (probe cases more_triangle-wire_3d, more_degenerate-triangle_3d)
         pts = self._faceted(el, 3)
-        self._emit(el, shapes.polygon(self.lat, pts))
+        self._emit(el, shapes.triangle_set(self.lat, pts[None], wire=self.st.mode == "wire"))
 
     def cmd_drawquadri(self, el):
         pts = self._faceted(el, 4)
         self._emit(el, shapes.triangles(self.lat, shapes.quads(self.lat, [pts])))
 
     def cmd_drawline(self, el):
+        # as one segment of drawlines (shapes.lines): a line of length zero draws nothing
+        # (probe case more_degenerate-line_3d)
         pts = self._faceted(el, 2)
-        self._emit(el, shapes.segments(self.lat, pts))
+        self._emit(el, shapes.lines(self.lat, pts[None]))
 
     def cmd_drawprism(self, el):
         pts = self._faceted(el, 6)
@@ -639,6 +747,104 @@ class Drawer:
         skip = {f - 1 for f in self._mask(el, 2 + len(pts))}
         self._emit(el, shapes.closed_extrusion(self.lat, base, top, skip, surface=mode != "solid",
                                                inside=mode != "face"))
+
+    # -- lines and triangle lists (probe family ``more``) ----------------------------------
+    def _segments(self, el, pts):
+        """Segments between consecutive points (:func:`shapes.lines`, after the matrix)."""
+        pts = self.tf(pts)
+        self._outside(el, pts.min(axis=0), pts.max(axis=0))
+        if self.st.free_draw:
+            raise self.r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
+        return shapes.lines(self.lat, np.stack([pts[:-1], pts[1:]], axis=1))
+
+    def cmd_drawlines(self, el):
+        """GenCase's ``drawlines``: the polyline through its points (2 or more; not closed), i.e.
+        one ``drawline`` per consecutive pair, the same in every draw mode (probe cases
+        ``more_lines*``)."""
+        r = self.r
+        r.check_attrs(el, ("objname",))
+        r.children(el, {"point"})
+        self._emit(el, self._segments(el, self._points(el, 2)))
+
+    def cmd_setlinebegin(self, el):
+        """Where the next ``drawlineto`` starts (x, y and z required, as GenCase); the point is
+        kept as written and goes through the matrix when the line is drawn."""
+        self.st.line_begin = np.array(self.r.xyz(el, required=True), float)
+
+    def cmd_drawlineto(self, el):
+        """GenCase's ``drawlineto``: a line from the line begin to this point, which becomes the
+        next line begin. Both ends are kept as written and go through the matrix of the
+        ``drawlineto`` (a ``<move>`` between setlinebegin and drawlineto moves both ends); with
+        no ``setlinebegin`` (or since ``<resetdraw>``) the line starts at pointmin. Measured:
+        probe cases ``more_lineto*``."""
+        end = np.array(self.r.xyz(el, required=True), float)
+        begin = self.lat.pmin.copy() if self.st.line_begin is None else self.st.line_begin
+        self.st.line_begin = end
+        self._emit(el, self._segments(el, np.stack([begin, end])))
+
+    def _triangle_list(self, el, corners):
+        corners = self.tf(np.asarray(corners, float).reshape(-1, 3)).reshape(-1, 3, 3)
+        allp = corners.reshape(-1, 3)
+        self._outside(el, allp.min(axis=0), allp.max(axis=0))
+        if self.st.free_draw:
+            raise self.r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
+        self._emit(el, shapes.triangle_set(self.lat, corners, wire=self.st.mode == "wire"))
+
+    def cmd_drawtriangles(self, el):
+        """GenCase's ``drawtriangles``: ``<points>`` (``<point>`` list) and ``<triangles>``
+        (``<triangle x= y= z=>``: three point indices from 0), drawn as independent triangles
+        (:func:`shapes.triangle_set`: never filled, even when they close a solid)."""
+        r = self.r
+        r.check_attrs(el, ("objname",))
+        r.children(el, {"points", "triangles"})
+        pel = r.child(el, "points", required=True)
+        tel = r.child(el, "triangles", required=True)
+        r.check_attrs(pel)
+        r.check_attrs(tel)
+        r.children(pel, {"point"})
+        r.children(tel, {"triangle"})
+        pts = self._points(pel, 1)
+        idx = []
+        for t in r.children(tel, {"triangle"}):
+            r.check_attrs(t, ("x", "y", "z"))
+            ijk = [r.int_(t, a, required=True) for a in "xyz"]
+            bad = [i for i in ijk if not 0 <= i < len(pts)]
+            if bad:
+                raise r.error(t, f"<triangle> refers to point {bad[0]}, but <points> holds points 0..{len(pts) - 1}")
+            idx.append(ijk)
+        if not idx:
+            raise r.error(tel, "<triangles> holds no <triangle>")
+        self._triangle_list(el, pts[np.array(idx)])
+
+    def cmd_drawtrianglesfan(self, el):
+        """GenCase's ``drawtrianglesfan``: triangles (P0, Pi, Pi+1) (3 points or more)."""
+        self.r.check_attrs(el, ("objname",))
+        self.r.children(el, {"point"})
+        pts = self._points(el, 3)
+        self._triangle_list(el, [pts[[0, i, i + 1]] for i in range(1, len(pts) - 1)])
+
+    def cmd_drawtrianglesstrip(self, el):
+        """GenCase's ``drawtrianglesstrip``: triangles (Pi, Pi+1, Pi+2) (3 points or more)."""
+        self.r.check_attrs(el, ("objname",))
+        self.r.children(el, {"point"})
+        pts = self._points(el, 3)
+        self._triangle_list(el, [pts[i:i + 3] for i in range(len(pts) - 2)])
+
+    def cmd_drawpyramid(self, el):
+        """GenCase's ``drawpyramid``: the apex and then the base's points (4 points or more);
+        ``mask`` bits 1 the base, 2, 4, ... the walls from each base point to the next
+        (:func:`shapes.pyramid`)."""
+        r = self.r
+        r.check_attrs(el, ("objname", "mask"))
+        r.children(el, {"point"})
+        pts = self._points(el, 4)
+        pts = self.tf(pts)
+        self._outside(el, pts.min(axis=0), pts.max(axis=0))
+        if self.st.free_draw:
+            raise r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
+        skip = {f - 1 for f in self._mask(el, len(pts))}
+        masked = (el.get("mask") or "").strip() not in ("", "0")
+        self._emit(el, shapes.pyramid(self.lat, pts, skip, self.st.mode, masked=masked))
 
     # -- fills -----------------------------------------------------------------------------
     def _modefill(self, el):

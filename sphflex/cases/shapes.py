@@ -748,6 +748,132 @@ def extrusion(lat: Lattice, base, extrude, closed, offsets=(0.0,)):
     return _union(out)
 
 
+
+def flat(a, b, c):
+    """True when the triangle ``abc`` (unsnapped, after the matrix) has no area: GenCase draws
+    nothing for it (``drawtriangle`` / ``drawtriangles`` with two equal or three exactly
+    collinear points, probe cases ``more_degenerate*``); a segment is ``flat(a, b, b)``."""
+    return not np.any(np.cross(np.asarray(b, float) - a, np.asarray(c, float) - a))
+
+
+def _seg_reach_world(lat: Lattice, q, a, b, reach):
+    """Lattice points ``q`` (lattice coordinates) closer than ``reach`` dp to the segment ``ab``
+    (snapped ends, lattice coordinates), the distance computed in metres with positions
+    ``pointmin + k dp``: this decides the points at exactly 0.6 dp as GenCase does (probe cases
+    ``more_lines_2d_dp0.01`` and ``more_lineto_2d_dp0.01``, two such points each, which the
+    same test in lattice units leaves out)."""
+    aw, bw = lat.pmin + a * lat.dp, lat.pmin + b * lat.dp
+    pw = lat.pmin + q * lat.dp
+    ab = bw - aw
+    den = ab @ ab
+    if den == 0:
+        r = pw - aw
+    else:
+        t = np.clip(((pw - aw) @ ab) / den, 0.0, 1.0)
+        r = pw - (aw + t[:, None] * ab)
+    return np.einsum("ij,ij->i", r, r) < (reach * lat.dp) ** 2
+
+
+def lines(lat: Lattice, ends):
+    """Cells of GenCase's segments ``ends`` (M, 2, 3; unsnapped, after the matrix): each with its
+    ends snapped, the points closer than :data:`TRI_REACH` dp (:func:`_seg_reach_world`); a
+    segment of length zero (unsnapped) draws nothing (probe case ``more_degenerate-line_3d``)."""
+    out = []
+    for a, b in np.asarray(ends, float).reshape(-1, 2, 3):
+        if not np.any(a != b):
+            continue
+        ka, kb = snap_vertices(lat, np.stack([a, b]))
+        for lin in _tri_blocks(lat, np.minimum(ka, kb), np.maximum(ka, kb), TRI_REACH):
+            q = lat.unlinear(lin).astype(np.float64)
+            out.append(lin[_seg_reach_world(lat, q, ka, kb, TRI_REACH)])
+    return _union(out)
+
+def triangle_set(lat: Lattice, corners, wire=False):
+    """Cells of GenCase's independent triangles ``corners`` (M, 3, 3), unsnapped, after the
+    matrix (``drawtriangles``, ``drawtrianglesfan``, ``drawtrianglesstrip``): each one with its
+    vertices snapped (:func:`triangles`), or in draw mode ``wire`` its three edges
+    (:func:`lines`); triangles without area (:func:`flat`) draw nothing. Never filled, in
+    any draw mode (probe cases ``more_triangles*``, ``more_fan*``, ``more_strip*``)."""
+    c = np.asarray(corners, float).reshape(-1, 3, 3)
+    keep = [t for t in c if not flat(*t)]
+    if not keep:
+        return _empty()
+    if wire:
+        return lines(lat, np.stack([t[[i, (i + 1) % 3]] for t in keep for i in range(3)]))
+    return triangles(lat, snap_vertices(lat, np.concatenate(keep)).reshape(-1, 3, 3))
+
+
+def _plane_side(lat: Lattice, a, b, c, q):
+    """``n.P - n.A`` in metres, ``n = (B - A) x (C - A)``, for lattice points ``q`` (N, 3) and
+    the triangle ``abc`` (lattice coordinates), summed component by component in x, y, z order
+    (points on the plane are then decided by GenCase's rounding: probe case
+    ``more_pyramid-solid-pentagon_3d``, whose point (18, 9, 9) at dp 0.01 lies on a wall and is
+    in)."""
+    aw, bw, cw = (lat.pmin + v * lat.dp for v in (a, b, c))
+    n = np.cross(bw - aw, cw - aw)
+    pw = lat.pmin + q * lat.dp
+    return (pw[:, 0] * n[0] + pw[:, 1] * n[1] + pw[:, 2] * n[2]) - (n[0] * aw[0] + n[1] * aw[1] + n[2] * aw[2])
+
+
+def _tetra_inside(lat: Lattice, verts, q):
+    """Lattice points ``q`` strictly inside the tetrahedron ``verts`` (4, 3; lattice coordinates),
+    each face's side computed by :func:`_plane_side`."""
+    ok = np.ones(len(q), bool)
+    for a, b, c, o in ((1, 2, 3, 0), (0, 1, 2, 3), (0, 2, 3, 1), (0, 3, 1, 2)):
+        side = np.sign(_plane_side(lat, verts[a], verts[b], verts[c], verts[o][None])[0])
+        if side == 0:
+            return np.zeros(len(q), bool)
+        ok &= side * _plane_side(lat, verts[a], verts[b], verts[c], q) > 0
+    return ok
+
+
+def pyramid(lat: Lattice, pts, skip=(), mode="full", masked=None):
+    """GenCase's ``drawpyramid``: point 0 is the apex, points 1.. the base polygon (measured on
+    the probe cases ``more_pyramid*``):
+
+    * surface: the base triangulated as :func:`fan` and one wall triangle (apex, B_i, B_i+1)
+      per base edge, the last back to B_0, all with snapped vertices; ``skip`` (GenCase's
+      ``mask``) leaves out parts: 0 the base, 1 + i the wall from B_i;
+    * inside: only when no ``mask`` is given (``masked``, default: ``skip`` not empty; a mask bit
+      beyond the last wall draws every part but still leaves the pyramid unfilled) and the base's normal (right hand, in the order of
+      its points) points towards the apex; the lattice points strictly inside one of the
+      tetrahedra (apex, base triangle) (:func:`_tetra_inside`: points on the base plane and on
+      the walls are out, but for GenCase's rounding);
+    * draw modes: ``full`` surface and inside, ``face`` the surface, ``solid`` the inside alone
+      (the surface is not taken away, unlike drawprism; a masked pyramid draws its surface, a
+      reversed one nothing), ``wire`` the edges of the walls and of the base fanned from B_0
+      (not the :func:`fan` of the surface), the base's fan left out by the mask.
+    """
+    p = np.asarray(pts, float)
+    k = snap_vertices(lat, p)
+    apex, kb = k[0], k[1:]
+    m = len(kb)
+    walls = [np.stack([apex, kb[i], kb[(i + 1) % m]]) for i in range(m) if 1 + i not in skip]
+    if mode == "wire":
+        base0 = [np.stack([p[1], p[i], p[i + 1]]) for i in range(2, m)] if 0 not in skip else []
+        wl = [np.stack([p[0], p[1 + i], p[1 + (i + 1) % m]]) for i in range(m) if 1 + i not in skip]
+        segs = [t[[i, (i + 1) % 3]] for t in wl + base0 for i in range(3)]
+        return lines(lat, np.stack(segs)) if segs else _empty()
+    base = list(fan(kb, p[1:])) if 0 not in skip else []
+    tris = walls + base
+    skin = triangles(lat, np.stack(tris)) if tris else _empty()
+    nrm = np.sum(np.cross(kb, np.roll(kb, -1, axis=0)), axis=0)
+    masked = bool(skip) if masked is None else masked
+    fill = not masked and nrm @ (apex - kb.mean(axis=0)) > 0
+    if mode == "face" or (mode == "solid" and masked):
+        return skin
+    out = [] if mode == "solid" else [skin]
+    if fill:
+        lo = np.minimum(kb.min(axis=0), apex)
+        hi = np.maximum(kb.max(axis=0), apex)
+        for lin in _tri_blocks(lat, lo, hi, 0.0):
+            q = lat.unlinear(lin).astype(np.float64)
+            ok = np.zeros(len(q), bool)
+            for t in base:
+                ok |= _tetra_inside(lat, np.stack([apex, t[0], t[1], t[2]]), q)
+            out.append(lin[ok])
+    return _union(out)
+
 #: GenCase's ellipsoid (``drawellipsoid``): the two points are its foci and ``radius`` the sum of
 #: the distances from a point of its surface to them (so its semi-axis along the foci is
 #: radius/2). Drawn about the foci moved to their nearest lattice points (halves up; in 2-D the

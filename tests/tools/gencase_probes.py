@@ -788,6 +788,90 @@ def fam_cmds():
             yield name_of(fam, v, 2, dp), 2, dp, case_xml(cmd, dim=2, dp=dp)
 
 
+def _tris_el(pts, idx):
+    pe = "\n".join("        " + xyz("point", q) for q in pts)
+    te = "\n".join(f'        <triangle x="{a}" y="{b}" z="{c}" />' for a, b, c in idx)
+    return f"<drawtriangles>\n    <points>\n{pe}\n    </points>\n    <triangles>\n{te}\n    </triangles>\n</drawtriangles>"
+
+
+def fam_more():
+    """Commands measured by helper ``more``: drawlines, setlinebegin / drawlineto,
+    drawtriangles, drawtrianglesfan / strip, drawpyramid (fill, draw modes, mask),
+    setmknextbound / setmknextfluid, text variables, printf, and degenerate lines and triangles;
+    <delvar> (GenCase v5.0 refuses it) and a text-variable refusal."""
+    poly = [(0.011, 0.023, 0.0), (0.15, 0.1, 0.13), (0.02, 0.14, 0.05), (0.12, 0.01, 0.15)]
+    tet = [(0.011, 0.013, 0.012), (0.15, 0.02, 0.013), (0.03, 0.14, 0.02), (0.05, 0.06, 0.15)]
+    tet_out = [(0, 2, 1), (0, 1, 3), (1, 2, 3), (2, 0, 3)]
+    apex_first = [tet[3], tet[0], tet[1], tet[2]]
+    pent = [(0.07, 0.05, 0.14), (0.0, 0.0, 0.0), (0.15, 0.02, 0.0), (0.16, 0.1, 0.0), (0.1, 0.16, 0.0),
+            (0.01, 0.12, 0.0)]
+    quad_off = [(0.0512, 0.0634, 0.1523), (0.0033, 0.0021, 0.0044), (0.1517, 0.0234, 0.0044),
+                (0.1426, 0.1537, 0.0044), (0.0219, 0.1613, 0.0044)]
+    nonplanar = [tet[3], tet[0], tet[1], (0.14, 0.15, 0.0), tet[2]]
+    fan5 = [(0.02, 0.02, 0.03), (0.15, 0.03, 0.01), (0.13, 0.09, 0.06), (0.08, 0.14, 0.1), (0.01, 0.12, 0.12)]
+    strip6 = [(0.0, 0.02, 0.0), (0.01, 0.12, 0.02), (0.07, 0.01, 0.05), (0.08, 0.13, 0.06), (0.15, 0.02, 0.1),
+              (0.14, 0.14, 0.12)]
+    wire, face, solid = ('<setdrawmode mode="%s" />\n' % m for m in ("wire", "face", "solid"))
+    lineto = ('<setlinebegin x="0.011" y="0.023" z="0" />\n<move x="0.02" y="0" z="0" />\n'
+              '<drawlineto x="0.15" y="0.1" z="0.13" />\n<move x="0" y="0.01" z="0" />\n'
+              '<drawlineto x="0.02" y="0.14" z="0.05" />')
+    cases3 = {
+        "lines": points_el("drawlines", poly),
+        "lines-repeated-point": points_el("drawlines", [poly[0], poly[0], poly[1], poly[2]]),
+        "lineto": lineto,
+        "lineto-nobegin": '<rotate ang="30" x="0" y="0" z="1" />\n<drawlineto x="0.15" y="0.1" z="0.13" />',
+        "triangles": _tris_el(tet, tet_out),
+        "triangles-wire": wire + _tris_el(tet, tet_out),
+        "triangles-degenerate": _tris_el([(0.0, 0.01, 0.02), (0.05, 0.01, 0.02), (0.1, 0.01, 0.02), (0.03, 0.1, 0.1)],
+                                         [(0, 1, 2), (0, 3, 3), (0, 1, 3)]),
+        "fan": points_el("drawtrianglesfan", fan5),
+        "fan-wire": wire + points_el("drawtrianglesfan", fan5),
+        "strip": points_el("drawtrianglesstrip", strip6),
+        "strip-solid": solid + points_el("drawtrianglesstrip", strip6),
+        "pyramid": points_el("drawpyramid", apex_first),
+        "pyramid-reversed": points_el("drawpyramid", [tet[3], tet[0], tet[2], tet[1]]),
+        "pyramid-face": face + points_el("drawpyramid", apex_first),
+        "pyramid-solid": solid + points_el("drawpyramid", apex_first),
+        "pyramid-mask": points_el("drawpyramid", apex_first, ' mask="1 | 3"'),
+        "pyramid-mask16": points_el("drawpyramid", apex_first, ' mask="16"'),
+        "pyramid-solid-mask": solid + points_el("drawpyramid", apex_first, ' mask="2"'),
+        "pyramid-pentagon": points_el("drawpyramid", pent),
+        "pyramid-solid-pentagon": solid + points_el("drawpyramid", pent),
+        "pyramid-wire-pentagon": wire + points_el("drawpyramid", pent),
+        "pyramid-quad-off": points_el("drawpyramid", quad_off),
+        "pyramid-nonplanar": points_el("drawpyramid", nonplanar),
+        "triangle-wire": wire + points_el("drawtriangle", tet[:3]),
+        "degenerate-triangle": points_el("drawtriangle", [(0.0, 0.01, 0.02), (0.05, 0.01, 0.02), (0.1, 0.01, 0.02)]),
+        "degenerate-line": points_el("drawline", [poly[1], poly[1]]),
+    }
+    b2 = [box("solid", (x, -1, 0.0), (0.03, 2, 0.03)) for x in (0.0, 0.06, 0.12, 0.18, 0.24)]
+    prof = [(0.01, 0, 0.02), (0.15, 0, 0.11), (0.21, 0, 0.03), (0.27, 0, 0.2)]
+    cases2 = {
+        "lines": '<setmkbound mk="0" />\n' + points_el("drawlines", prof),
+        "lineto": '<setmkbound mk="0" />\n<setlinebegin x="0.01" y="0" z="0.02" />\n'
+                  '<drawlineto x="0.15" y="0" z="0.11" />\n<drawlineto x="0.21" y="0" z="0.03" />',
+        "fan": '<setmkbound mk="0" />\n' + points_el("drawtrianglesfan", prof),
+        "mknext": '<setmknextbound next="true" />\n' + b2[0] + '\n<setmkbound mk="5" />\n'
+                  '<setmknextbound next="true" />\n' + b2[1] + '\n<setmknextbound next="false" />\n'
+                  '<setmknextbound next="false" />\n' + b2[2] + '\n<setmkfluid mk="3" />\n'
+                  '<setmknextfluid next="true" />\n' + b2[3] + '\n<setmknextbound next="true" />\n' + b2[4],
+        "mknext-void": '<setmkbound mk="4" />\n<setmkvoid />\n<setmknextbound next="true" />\n' + b2[0]
+                       + '\n<setmknextauto auto="false" />\n' + b2[1],
+        "mknext-range": '<setmkbound mk="0" />\n<setmknextbound next="false" />\n' + b2[0],
+        "strvar": '<newvarstrcte T1="Hello" T2="bye" _print="1" />\n<newvar a="3" />\n'
+                  '<newvarstr T3="[T1][T2]_[Dp]_[a]" _rem="text" />\n<setvarstr T3="[T1]x" />\n'
+                  '<printf text="T3 is [T3]\\n next line" />\n<printf if="Dp>1" text="not printed" />\n'
+                  '<setmkbound mk="0" />\n' + b2[0],
+        "strvar-constant": '<newvarstrcte T1="Hello" />\n<setvarstr T1="x" />\n<setmkbound mk="0" />\n' + b2[0],
+        "strvar-number": '<newvarstr T1="0.05" />\n<newvar a="T1" />\n<setmkbound mk="0" />\n' + b2[0],
+        "delvar": '<newvar a="0.02" />\n<delvar vars="a" />\n<setmkbound mk="0" />\n' + b2[0],
+    }
+    for dp in DPS:
+        for v, cmd in cases3.items():
+            yield name_of("more", v, 3, dp), 3, dp, case_xml('<setmkbound mk="0" />\n' + cmd, dim=3, dp=dp)
+        for v, cmd in cases2.items():
+            yield name_of("more", v, 2, dp), 2, dp, case_xml(cmd, dim=2, dp=dp)
+
 def fam_default():
     """No <setdrawmode> at all: GenCase's default draw mode."""
     for dp in DPS:
@@ -810,7 +894,7 @@ def fam_default():
 
 FAMILIES = (fam_default, fam_box, fam_boxoff, fam_layers, fam_sphere, fam_cylinder, fam_fill, fam_matrix, fam_drawmode,
             fam_redraw, fam_mk, fam_newvar, fam_shapeonly, fam_polygon, fam_state, fam_constants, fam_free,
-            fam_refused, fam_cmds)
+            fam_refused, fam_cmds, fam_more)
 
 
 def all_cases():
