@@ -872,6 +872,32 @@ class Drawer:
         hi = [int(cell_of((max(p0[a], p1[a]) - self.lat.pmin[a]) / self.lat.dp)) - 1 for a in range(3)]
         self._fill(el, self.tf([seed])[0], lo, hi)
 
+    def cmd_fillprism(self, el):
+        """GenCase's ``fillprism``: a fill (seed ``x, y, z``, ``<modefill>`` required) kept to the
+        points strictly inside the prism of its 6 points (:func:`shapes.prism_interior`: snapped
+        vertices; nothing when the first triangle's normal does not point towards the second, as
+        drawprism's fill). Measured on probe cases ``more_fillprism*``; a prism whose snapped side
+        walls are not planar is refused (GenCase's inside test is not known there)."""
+        r = self.r
+        r.check_attrs(el, ("x", "y", "z", "mkfluid", "mkbound", "objname"))
+        r.children(el, {"point", "modefill"})
+        r.child(el, "modefill", required=True)
+        seed = np.array([r.num(el, k, required=True) for k in "xyz"])
+        pts = self._points(el, 6)
+        if len(pts) != 6:
+            raise r.error(el, f"<fillprism> takes exactly 6 <point> elements, found {len(pts)}")
+        pts = self.tf(pts)
+        self._outside(el, pts.min(axis=0), pts.max(axis=0))
+        region = shapes.prism_interior(self.lat, pts)
+        if region is None:
+            raise r.error(el, "<fillprism> whose side walls are not planar once its points are moved to the "
+                              "lattice is not supported (GenCase's inside test is not known there)")
+        if not region.size:
+            self._emit(el)
+            return
+        ijk = self.lat.unlinear(region)
+        self._fill(el, self.tf([seed])[0], ijk.min(axis=0), ijk.max(axis=0), region=region)
+
     def cmd_fillpoint(self, el):
         r = self.r
         r.check_attrs(el, ("x", "y", "z", "mkfluid", "mkbound"))
@@ -885,7 +911,7 @@ class Drawer:
         seed = np.array([r.num(el, k, required=True) for k in "xyz"])
         self._fill(el, self.tf([seed])[0], [0, 0, 0], list(self.lat.n - 1), modes={"void"})
 
-    def _fill(self, el, seed, lo, hi, modes=None):
+    def _fill(self, el, seed, lo, hi, modes=None, region=None):
         """Flood-fill from ``seed`` through the points the fill mode allows, inside [lo, hi].
 
         ``void``: empty points; ``fluid`` / ``bound``: points of that type (restricted to the
@@ -896,7 +922,8 @@ class Drawer:
         as points of the free point's type and mk; filling them drops those free points. The
         region takes the current mk. A seed outside [lo, hi] or on a point the mode does not
         allow fills nothing (as GenCase: no error). Measured on the fill probe cases and the
-        exploration cases of docs/gencase-probes.md ("Fills").
+        exploration cases of docs/gencase-probes.md ("Fills"). ``region`` (linear indices): the
+        fill keeps to these points too (``fillprism``).
         """
         from scipy import ndimage
 
@@ -938,6 +965,8 @@ class Drawer:
                 m &= lab == r.int_(el, "mkbound") + bound_first
             listed |= m
         allowed = ~listed if "border" in modes else listed
+        if region is not None:
+            allowed &= np.isin(sub, region).reshape(shape)
         s = tuple(int(x) for x in (sijk - lo)[::-1])
         if not allowed[s]:
             self._emit(el)           # the seed's point is not one the mode fills: nothing

@@ -827,6 +827,39 @@ def _tetra_inside(lat: Lattice, verts, q):
     return ok
 
 
+def prism_interior(lat: Lattice, pts):
+    """The lattice points strictly inside the prism of ``pts`` (6, 3; after the matrix) with its
+    vertices snapped: on the inner side of the planes of its two triangles (0-2, 3-5) and of its
+    three side walls, each side computed by :func:`_plane_side` (points on a slanted wall are
+    then decided by GenCase's rounding: probe case ``more_fillprism_3d``, whose points on the
+    slanted wall are in). Empty when the first triangle's normal (right hand) does not point
+    towards the second (``more_fillprism-reversed_3d``); None when a snapped side wall is not
+    planar (GenCase differs there from every set of planes tried)."""
+    k = snap_vertices(lat, pts)
+    kb, kt = k[:3], k[3:]
+    walls = []
+    for i in range(3):
+        j = (i + 1) % 3
+        if np.linalg.det(np.stack([kb[j] - kb[i], kt[j] - kb[i], kt[i] - kb[i]])) != 0:
+            return None
+        walls.append((kb[i], kb[j], kt[j]) if np.any(kb[i] != kb[j]) else (kb[i], kt[j], kt[i]))
+    n = np.cross(kb[1] - kb[0], kb[2] - kb[0])
+    if n @ (kt.mean(axis=0) - kb.mean(axis=0)) <= 0:
+        return _empty()
+    planes = [tuple(kb), tuple(kt)] + walls
+    c = k.mean(axis=0)[None]
+    out = []
+    for lin in _tri_blocks(lat, k.min(axis=0), k.max(axis=0), 0.0):
+        q = lat.unlinear(lin).astype(np.float64)
+        ok = np.ones(len(q), bool)
+        for a, b, cc in planes:
+            side = np.sign(_plane_side(lat, a, b, cc, c)[0])
+            if side == 0:
+                return _empty()
+            ok &= side * _plane_side(lat, a, b, cc, q) > 0
+        out.append(lin[ok])
+    return _union(out)
+
 def pyramid(lat: Lattice, pts, skip=(), mode="full", masked=None):
     """GenCase's ``drawpyramid``: point 0 is the apex, points 1.. the base polygon (measured on
     the probe cases ``more_pyramid*``):

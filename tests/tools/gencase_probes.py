@@ -844,6 +844,26 @@ def fam_more():
         "degenerate-triangle": points_el("drawtriangle", [(0.0, 0.01, 0.02), (0.05, 0.01, 0.02), (0.1, 0.01, 0.02)]),
         "degenerate-line": points_el("drawline", [poly[1], poly[1]]),
     }
+    # fillprism: on-lattice prism, an off-lattice one with vertical walls, reversed, seed outside,
+    # a bound wall across it, filling the void inside a drawn prism, non-planar snapped walls
+    pr_on = [(0.0, 0.0, 0.0), (0.15, 0.0, 0.0), (0.0, 0.12, 0.0), (0.0, 0.0, 0.1), (0.15, 0.0, 0.1), (0.0, 0.12, 0.1)]
+    tri = [(0.0033, 0.0021), (0.1517, 0.0234), (0.0219, 0.1613)]
+    pr_off = [(x, y, 0.0044) for x, y in tri] + [(x, y, 0.1044) for x, y in tri]
+    pr_np = [(0.003, 0.002, 0.004), (0.153, 0.006, 0.002), (0.004, 0.124, 0.006), (0.003, 0.004, 0.104),
+             (0.154, 0.003, 0.103), (0.002, 0.125, 0.105)]
+
+    def fillprism(p, seed=(0.03, 0.03, 0.05), mode="void"):
+        return (f'<setmkfluid mk="1" />\n<fillprism x="{num(seed[0])}" y="{num(seed[1])}" z="{num(seed[2])}">\n'
+                + "\n".join("    " + xyz("point", q) for q in p) + f"\n    <modefill>{mode}</modefill>\n</fillprism>")
+    cases3.update({
+        "fillprism": fillprism(pr_on),
+        "fillprism-off": fillprism(pr_off),
+        "fillprism-reversed": fillprism([pr_off[i] for i in (2, 1, 0, 5, 4, 3)]),
+        "fillprism-seed-outside": fillprism(pr_off, seed=(0.13, 0.1, 0.05)),
+        "fillprism-wall": box("solid", (0.06, -0.05, -0.05), (0.01, 0.3, 0.3)) + "\n" + fillprism(pr_off),
+        "fillprism-in-drawn": face + points_el("drawprism", pr_off) + "\n" + fillprism(pr_off),
+        "fillprism-nonplanar": fillprism(pr_np),
+    })
     b2 = [box("solid", (x, -1, 0.0), (0.03, 2, 0.03)) for x in (0.0, 0.06, 0.12, 0.18, 0.24)]
     prof = [(0.01, 0, 0.02), (0.15, 0, 0.11), (0.21, 0, 0.03), (0.27, 0, 0.2)]
     cases2 = {

@@ -246,3 +246,39 @@ def test_text_variable_and_printf_refusals(case_file, cmds, msg):
 def test_unknown_attributes_are_refused(case_file, cmd):
     with pytest.raises(CaseError, match="unknown attribute"):
         load_case(case_file(B + cmd + BOXES[0]))
+
+
+# -- fillprism --------------------------------------------------------------------------------
+
+PRISM = [(0, 0, 0), (0.6, 0, 0), (0, 0.6, 0), (0, 0, 0.4), (0.6, 0, 0.4), (0, 0.6, 0.4)]   # (10, 10, 10) + 6, 6, 4
+
+
+def fillprism(p, seed=(0.1, 0.1, 0.2), mode="void"):
+    inner = "".join(f'<point x="{q[0]}" y="{q[1]}" z="{q[2]}" />' for q in p)
+    return (f'<fillprism x="{seed[0]}" y="{seed[1]}" z="{seed[2]}">{inner}'
+            f"<modefill>{mode}</modefill></fillprism>")
+
+
+def test_fillprism_fills_strictly_inside(case_file):
+    s = cells(load_case(case_file('<setmkfluid mk="0" />' + fillprism(PRISM), **P3)), dim=3)
+    # strictly inside: 11 <= i, 11 <= j, i + j < 26 (the slanted wall i + j = 26 is in, by
+    # GenCase's rounding, or out: keep away from it), 11 <= k <= 13
+    assert (11, 11, 11) in s and (11, 11, 13) in s and (14, 11, 12) in s
+    assert (10, 11, 11) not in s and (11, 10, 11) not in s and (11, 11, 10) not in s and (11, 11, 14) not in s
+    assert all(11 <= i and 11 <= j and 11 <= k <= 13 and i + j <= 26 for i, j, k in s)
+
+
+def test_fillprism_reversed_or_seed_outside_fills_nothing(case_file):
+    keep = '<setmkbound mk="0" /><drawpoint x="0.9" y="0.9" z="0.9" /><setmkfluid mk="0" />'
+    rev = [PRISM[i] for i in (2, 1, 0, 5, 4, 3)]
+    for cmd in (fillprism(rev), fillprism(PRISM, seed=(0.5, 0.5, 0.2))):
+        c = load_case(case_file(keep + cmd, **P3))
+        assert c.np == 1
+
+
+def test_fillprism_needs_modefill_and_planar_walls(case_file):
+    with pytest.raises(CaseError, match="modefill"):
+        load_case(case_file('<setmkfluid mk="0" />' + fillprism(PRISM).replace("<modefill>void</modefill>", ""), **P3))
+    twisted = PRISM[:3] + [(0, 0, 0.4), (0.6, 0.1, 0.4), (0, 0.6, 0.4)]
+    with pytest.raises(CaseError, match="not planar"):
+        load_case(case_file('<setmkfluid mk="0" />' + fillprism(twisted), **P3))
