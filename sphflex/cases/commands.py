@@ -667,6 +667,9 @@ class Drawer:
         self._outside(el, pts.min(axis=0), pts.max(axis=0))
         if self.st.free_draw:
             raise r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
+        if self.st.mode == "wire":        # its edges (shapes.polygon_wire; probe more_wire-hexagon_3d)
+            self._emit(el, shapes.polygon_wire(self.lat, pts))
+            return
         self._emit(el, shapes.polygon(self.lat, pts))
 
     def cmd_drawextrude(self, el):
@@ -686,6 +689,15 @@ class Drawer:
         self._outside(el, allp.min(axis=0) - self.lat.dp, allp.max(axis=0) + self.lat.dp)
         if self.st.free_draw:
             raise r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
+        if self.st.mode == "wire":
+            # the profile, its copy and the edges between them, no diagonal (probe case
+            # more_wire-extrude-closed_3d, exploration b27_extrude_wire)
+            if layers != (0.0,):
+                raise r.error(el, "draw mode 'wire' with <layers> is not supported for <drawextrude>")
+            prof = shapes.ring(base) if closed else np.stack([base[:-1], base[1:]], axis=1)
+            ends = np.concatenate([prof, prof + evec, np.stack([base, base + evec], axis=1)])
+            self._emit(el, shapes.lines(self.lat, ends))
+            return
         self._emit(el, shapes.extrusion(self.lat, base, evec, closed, layers))
 
     def _faceted(self, el, count, attrs=("objname",)):
@@ -710,6 +722,9 @@ class Drawer:
 
     def cmd_drawquadri(self, el):
         pts = self._faceted(el, 4)
+        if self.st.mode == "wire":        # its 4 edges, no diagonal (probe case more_wire-quadri_3d)
+            self._emit(el, shapes.lines(self.lat, shapes.ring(pts)))
+            return
         self._emit(el, shapes.triangles(self.lat, shapes.quads(self.lat, [pts])))
 
     def cmd_drawline(self, el):
@@ -721,8 +736,10 @@ class Drawer:
     def cmd_drawprism(self, el):
         pts = self._faceted(el, 6)
         mode = self.st.mode
-        if mode == "wire":
-            raise self.r.error(el, "draw mode 'wire' is not supported for <drawprism>")
+        if mode == "wire":                # its 9 edges (probe case more_wire-prism_3d)
+            ends = np.concatenate([shapes.ring(pts[:3]), shapes.ring(pts[3:]), np.stack([pts[:3], pts[3:]], axis=1)])
+            self._emit(el, shapes.lines(self.lat, ends))
+            return
         self._emit(el, shapes.prism(self.lat, pts, surface=mode != "solid", inside=mode != "face"))
 
     def cmd_drawbeach(self, el):
@@ -735,8 +752,8 @@ class Drawer:
         r.children(el, {"point"})
         pts = self._points(el, 3)
         mode = self.st.mode
-        if mode == "wire":
-            raise r.error(el, "draw mode 'wire' is not supported for <drawbeach>")
+        if mode == "wire" and (el.get("mask") or "").strip() not in ("", "0"):
+            raise r.error(el, "draw mode 'wire' with a mask is not supported for <drawbeach>")
         if self.st.free_draw:
             raise r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
         floor_ = pts.copy()
@@ -744,6 +761,13 @@ class Drawer:
         top, base = self.tf(pts), self.tf(floor_)
         allp = np.concatenate([top, base])
         self._outside(el, allp.min(axis=0), allp.max(axis=0))
+        if mode == "wire":
+            # the edges of both caps' fan triangles and between the caps, no wall diagonal
+            # (probe case more_wire-beach_3d, exploration b27_beach_wire)
+            ends = np.concatenate([shapes.fan_edges(self.lat, top), shapes.fan_edges(self.lat, base),
+                                   np.stack([base, top], axis=1)])
+            self._emit(el, shapes.lines(self.lat, ends))
+            return
         skip = {f - 1 for f in self._mask(el, 2 + len(pts))}
         self._emit(el, shapes.closed_extrusion(self.lat, base, top, skip, surface=mode != "solid",
                                                inside=mode != "face"))

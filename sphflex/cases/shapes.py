@@ -759,18 +759,20 @@ def flat(a, b, c):
 def _seg_reach_world(lat: Lattice, q, a, b, reach):
     """Lattice points ``q`` (lattice coordinates) closer than ``reach`` dp to the segment ``ab``
     (snapped ends, lattice coordinates), the distance computed in metres with positions
-    ``pointmin + k dp``: this decides the points at exactly 0.6 dp as GenCase does (probe cases
-    ``more_lines_2d_dp0.01`` and ``more_lineto_2d_dp0.01``, two such points each, which the
-    same test in lattice units leaves out)."""
+    ``pointmin + k dp`` as ``|(P - A) - t (B - A)|`` (t clamped to 0..1): this decides the points
+    at exactly 0.6 dp as GenCase does (probe cases ``more_lines_2d_dp0.01`` and
+    ``more_lineto_2d_dp0.01``: two such points each, in; ``more_wire-extrude-closed_3d_dp0.0137``:
+    one, out). The same test in lattice units gets all 5 wrong, ``|P - (A + t (B - A))|`` in
+    metres the last one; the cross-product distance fits them too."""
     aw, bw = lat.pmin + a * lat.dp, lat.pmin + b * lat.dp
-    pw = lat.pmin + q * lat.dp
+    ap = (lat.pmin + q * lat.dp) - aw
     ab = bw - aw
     den = ab @ ab
     if den == 0:
-        r = pw - aw
+        r = ap
     else:
-        t = np.clip(((pw - aw) @ ab) / den, 0.0, 1.0)
-        r = pw - (aw + t[:, None] * ab)
+        t = np.clip((ap @ ab) / den, 0.0, 1.0)
+        r = ap - t[:, None] * ab
     return np.einsum("ij,ij->i", r, r) < (reach * lat.dp) ** 2
 
 
@@ -787,6 +789,30 @@ def lines(lat: Lattice, ends):
             q = lat.unlinear(lin).astype(np.float64)
             out.append(lin[_seg_reach_world(lat, q, ka, kb, TRI_REACH)])
     return _union(out)
+
+
+def ring(pts):
+    """The closed outline of ``pts`` as segment ends (M, 2, 3)."""
+    p = np.asarray(pts, float)
+    return np.stack([p, np.roll(p, -1, axis=0)], axis=1)
+
+
+def polygon_wire(lat: Lattice, pts):
+    """Draw mode wire of a polygon (``drawpolygon``, a cap of ``drawbeach``): with 3 or 4 points
+    its outline (no diagonal for 4: probe cases ``more_wire-quadri_3d``, exploration
+    b27_poly4_wire), with more the edges of its :func:`fan` triangles (``more_wire-hexagon_3d``),
+    as :func:`lines`."""
+    p = np.asarray(pts, float)
+    return lines(lat, ring(p) if len(p) <= 4 else fan_edges(lat, p))
+
+
+def fan_edges(lat: Lattice, pts):
+    """The edges of the :func:`fan` triangles of the polygon ``pts``, as segment ends in metres
+    at the snapped corners (for :func:`lines`, which snaps them to themselves)."""
+    p = np.asarray(pts, float)
+    k = snap_vertices(lat, p)
+    ends = [np.stack([t[i], t[(i + 1) % 3]]) for t in fan(k, p) for i in range(3)]
+    return lat.pmin + np.stack(ends) * lat.dp
 
 def triangle_set(lat: Lattice, corners, wire=False):
     """Cells of GenCase's independent triangles ``corners`` (M, 3, 3), unsnapped, after the

@@ -863,6 +863,16 @@ def fam_more():
         "fillprism-wall": box("solid", (0.06, -0.05, -0.05), (0.01, 0.3, 0.3)) + "\n" + fillprism(pr_off),
         "fillprism-in-drawn": face + points_el("drawprism", pr_off) + "\n" + fillprism(pr_off),
         "fillprism-nonplanar": fillprism(pr_np),
+        # draw mode wire of the older faceted commands: their edges
+        "wire-quadri": wire + '<rotate ang="20" x="1" y="1" z="0" />\n' + points_el(
+            "drawquadri", [(0.0, 0.0, 0.0), (0.12, 0.0, 0.03), (0.12, 0.1, 0.0), (0.0, 0.1, 0.05)]),
+        "wire-hexagon": wire + points_el("drawpolygon", [(0.0, 0.0, 0.02), (0.1, -0.01, 0.0), (0.16, 0.05, 0.05),
+                                                         (0.13, 0.12, 0.01), (0.05, 0.14, 0.07), (-0.02, 0.08, 0.03)]),
+        "wire-prism": wire + points_el("drawprism", pr_off),
+        "wire-extrude-closed": wire + points_el("drawextrude", [(0.01, 0.01, 0.0), (0.09, 0.02, 0.0), (0.04, 0.08, 0.0)],
+                                                ' closed="true"', '\n    <extrude x="0" y="0.01" z="0.06" />'),
+        "wire-beach": wire + points_el("drawbeach", [(0.0, 0.03, 0.1), (0.0, 0.03, 0.0), (0.1, 0.03, 0.0),
+                                                     (0.15, 0.03, 0.05)]),
     })
     b2 = [box("solid", (x, -1, 0.0), (0.03, 2, 0.03)) for x in (0.0, 0.06, 0.12, 0.18, 0.24)]
     prof = [(0.01, 0, 0.02), (0.15, 0, 0.11), (0.21, 0, 0.03), (0.27, 0, 0.2)]

@@ -282,3 +282,25 @@ def test_fillprism_needs_modefill_and_planar_walls(case_file):
     twisted = PRISM[:3] + [(0, 0, 0.4), (0.6, 0.1, 0.4), (0, 0.6, 0.4)]
     with pytest.raises(CaseError, match="not planar"):
         load_case(case_file('<setmkfluid mk="0" />' + fillprism(twisted), **P3))
+
+
+# -- draw mode wire of the older faceted commands ---------------------------------------------
+
+
+def test_wire_quadri_and_prism_are_their_edges(case_file):
+    quad = [(0, 0, 0), (0.4, 0, 0), (0.4, 0, 0.4), (0, 0, 0.4)]
+    s = cells(load_case(case_file('<setdrawmode mode="wire" />' + B + pts("drawquadri", quad))))
+    assert s == {(i, k) for i in range(10, 15) for k in range(10, 15) if i in (10, 14) or k in (10, 14)}
+    s = cells(load_case(case_file('<setdrawmode mode="wire" />' + B + pts("drawpolygon", quad))))
+    assert (12, 12) not in s and (11, 11) not in s          # 4 points: no diagonal
+    prism = cells(load_case(case_file('<setdrawmode mode="wire" />' + B + pts("drawprism", PRISM), **P3)), dim=3)
+    assert (16, 10, 12) in prism and (10, 10, 12) in prism   # the vertical edges of the wall y = 0
+    assert (13, 10, 10) in prism and (13, 10, 14) in prism   # its bottom and top edges
+    assert (13, 10, 12) not in prism and (11, 10, 13) not in prism  # no diagonal across it
+
+
+def test_wire_extrude_with_layers_is_refused(case_file):
+    cmd = ('<setdrawmode mode="wire" />' + B + '<drawextrude closed="false"><point x="0" y="0" z="0" />'
+           '<point x="0.3" y="0" z="0" /><extrude x="0" y="0" z="0.3" /><layers vdp="0,1" /></drawextrude>')
+    with pytest.raises(CaseError, match="wire"):
+        load_case(case_file(cmd, **P3))
