@@ -900,8 +900,7 @@ class Drawer:
         """GenCase's ``fillprism``: a fill (seed ``x, y, z``, ``<modefill>`` required) kept to the
         points strictly inside the prism of its 6 points (:func:`shapes.prism_interior`: snapped
         vertices; nothing when the first triangle's normal does not point towards the second, as
-        drawprism's fill). Measured on probe cases ``more_fillprism*``; a prism whose snapped side
-        walls are not planar is refused (GenCase's inside test is not known there)."""
+        drawprism's fill). Measured on probe cases ``more_fillprism*``."""
         r = self.r
         r.check_attrs(el, ("x", "y", "z", "mkfluid", "mkbound", "objname"))
         r.children(el, {"point", "modefill"})
@@ -913,9 +912,6 @@ class Drawer:
         pts = self.tf(pts)
         self._outside(el, pts.min(axis=0), pts.max(axis=0))
         region = shapes.prism_interior(self.lat, pts)
-        if region is None:
-            raise r.error(el, "<fillprism> whose side walls are not planar once its points are moved to the "
-                              "lattice is not supported (GenCase's inside test is not known there)")
         if not region.size:
             self._emit(el)
             return

@@ -854,20 +854,21 @@ def _tetra_inside(lat: Lattice, verts, q):
 
 
 def prism_interior(lat: Lattice, pts):
-    """The lattice points strictly inside the prism of ``pts`` (6, 3; after the matrix) with its
-    vertices snapped: on the inner side of the planes of its two triangles (0-2, 3-5) and of its
-    three side walls, each side computed by :func:`_plane_side` (points on a slanted wall are
-    then decided by GenCase's rounding: probe case ``more_fillprism_3d``, whose points on the
-    slanted wall are in). Empty when the first triangle's normal (right hand) does not point
-    towards the second (``more_fillprism-reversed_3d``); None when a snapped side wall is not
-    planar (GenCase differs there from every set of planes tried)."""
+    """The lattice points strictly inside the prism of ``pts`` (6, 3; after the matrix) as
+    GenCase's ``fillprism`` takes them, with its vertices snapped: within the bounding box of the
+    snapped vertices and on the inner side of the planes of its two triangles (0-2, 3-5) and of
+    one plane per side wall, the one through (B_i, B_i+1, T_i+1) even when the snapped wall is
+    not planar (probe case ``more_fillprism-nonplanar_3d``: the true polyhedron, both triangles
+    of each wall, misses 123 points at dp 0.01, this rule none). Each side is computed by
+    :func:`_plane_side` (points on a slanted wall are then decided by GenCase's rounding: probe
+    case ``more_fillprism_3d``, whose points on the slanted wall are in). Empty when the first
+    triangle's normal (right hand) does not point towards the second
+    (``more_fillprism-reversed_3d``)."""
     k = snap_vertices(lat, pts)
     kb, kt = k[:3], k[3:]
     walls = []
     for i in range(3):
         j = (i + 1) % 3
-        if np.linalg.det(np.stack([kb[j] - kb[i], kt[j] - kb[i], kt[i] - kb[i]])) != 0:
-            return None
         walls.append((kb[i], kb[j], kt[j]) if np.any(kb[i] != kb[j]) else (kb[i], kt[j], kt[i]))
     n = np.cross(kb[1] - kb[0], kb[2] - kb[0])
     if n @ (kt.mean(axis=0) - kb.mean(axis=0)) <= 0:

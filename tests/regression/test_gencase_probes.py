@@ -31,10 +31,6 @@ KNOWN_MISMATCHES = {
         "a solid box turned about (1, 1, 0.5): GenCase's triangles of its faces are not known: missing 2, extra 0, wrong 0",
     "polygon_turned-box-solid_3d_dp0.01":
         "a solid box turned about (1, 1, 0.5): GenCase's triangles of its faces are not known: missing 1, extra 0, wrong 0",
-    "more_fillprism-nonplanar_3d_dp0.008":
-        "sphflex refuses a fillprism whose snapped side walls are not planar: GenCase's inside test there is not known",
-    "more_fillprism-nonplanar_3d_dp0.01":
-        "sphflex refuses a fillprism whose snapped side walls are not planar: GenCase's inside test there is not known",
     "more_pyramid-nonplanar_3d_dp0.008":
         "a pyramid whose snapped base is not planar: GenCase's base triangles and fill are not known: missing 8, extra 125, wrong 0",
     "more_pyramid-nonplanar_3d_dp0.01":

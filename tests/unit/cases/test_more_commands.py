@@ -276,12 +276,19 @@ def test_fillprism_reversed_or_seed_outside_fills_nothing(case_file):
         assert c.np == 1
 
 
-def test_fillprism_needs_modefill_and_planar_walls(case_file):
+def test_fillprism_needs_modefill(case_file):
     with pytest.raises(CaseError, match="modefill"):
         load_case(case_file('<setmkfluid mk="0" />' + fillprism(PRISM).replace("<modefill>void</modefill>", ""), **P3))
+
+
+def test_fillprism_twisted_wall_uses_one_plane(case_file):
+    # top corner 1 moved to y = 0.1: the wall B0 B1 T1 T0 is not planar; GenCase keeps the
+    # points on the inner side of the plane (B0, B1, T1) only, within the vertices' box
     twisted = PRISM[:3] + [(0, 0, 0.4), (0.6, 0.1, 0.4), (0, 0.6, 0.4)]
-    with pytest.raises(CaseError, match="not planar"):
-        load_case(case_file('<setmkfluid mk="0" />' + fillprism(twisted), **P3))
+    s = cells(load_case(case_file('<setmkfluid mk="0" />' + fillprism(twisted), **P3)), dim=3)
+    # plane through (10,10,10), (16,10,10), (16,11,14): 4 (j - 10) > (k - 10), inside above it
+    assert (12, 11, 13) in s and (12, 11, 14) not in s       # 4 > 3 in; k = 14 is the top cap
+    assert (12, 11, 11) in s and all(4 * (j - 10) > k - 10 for i, j, k in s)
 
 
 # -- draw mode wire of the older faceted commands ---------------------------------------------
