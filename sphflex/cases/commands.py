@@ -37,8 +37,7 @@ DEFAULT_DRAW_MODE = "solid"
 _FILES = "geometry from files"
 _CLIP = "clipping"
 _STATE = "saving and loading generator state"
-_STR = "string variables and messages"
-_MK = "automatic mk numbering and background mk"
+_MK = "background mk and patterns"
 _DP = "local dp constants"
 #: the commands of DualSPHysics' format reference (GenCase_CaseTemplate.xml, <mainlist>/<list>)
 #: that sphflex refuses, with the reason given in the message; every other command of the
@@ -48,13 +47,12 @@ NOT_SUPPORTED = {
                      "drawbathymetry", "drawfigure", "fillfigure"), _FILES),
     **dict.fromkeys(("clipbox", "clipdomain", "clipplane", "clipreset"), _CLIP),
     **dict.fromkeys(("statesave", "stateload", "varssave", "varsload", "mksave", "mkload", "exportvar"), _STATE),
-    **dict.fromkeys(("newvarstr", "newvarstrcte", "setvarstr", "delvar", "printf", "abort"), _STR),
-    **dict.fromkeys(("setmknextfluid", "setmknextbound", "setmknextauto", "setmkbackfluid", "setmkbackbound",
-                     "setmkbackvoid", "setmkbackclear", "setpattern"), _MK),
+    "delvar": "GenCase v5.0.185 refuses it too",
+    "abort": "stops GenCase on purpose",
+    **dict.fromkeys(("setmkbackfluid", "setmkbackbound", "setmkbackvoid", "setmkbackclear", "setpattern"), _MK),
     **dict.fromkeys(("setdpctes", "dpctessave", "dpctesload", "dpctesreset"), _DP),
-    **dict.fromkeys(("drawlines", "drawlineto", "setlinebegin", "drawtriangles", "drawtrianglesfan",
-                     "drawtrianglesstrip", "drawpyramid", "drawwave", "fillprism", "redrawnear", "redrawnearbox",
-                     "rotateadv", "rotateline", "setboxlimitmode"), "not implemented yet"),
+    **dict.fromkeys(("drawwave", "redrawnear", "redrawnearbox", "rotateadv", "rotateline", "setboxlimitmode"),
+                    "not implemented yet"),
 }
 
 class _State:
