@@ -226,7 +226,7 @@ def test_text_variables_and_printf(case_file):
     ('<printf />', "'text'"),
     ('<printf text="x" if="zz&gt;1" />', "zz"),
     ('<printf text="x" foo="1" />', "unknown attribute 'foo'"),
-    ('<newvar a="1" /><delvar vars="a" />', "a GenCase command that sphflex does not support (GenCase v5.0.185 refuses it too"),
+    ('<newvar a="1" /><delvar vars="a" />', r"a GenCase command that sphflex does not support \(GenCase v5.0.185 refuses it too"),
 ])
 def test_text_variable_and_printf_refusals(case_file, cmds, msg):
     with pytest.raises(CaseError, match=msg):
