@@ -691,14 +691,75 @@ BOX_QUADS = {"bottom": (1, 3, 2, 0), "top": (5, 7, 6, 4), "front": (1, 5, 4, 0),
              "back": (3, 7, 6, 2), "left": (2, 6, 4, 0), "right": (3, 7, 5, 1)}
 
 
+#: GenCase draws a solid turned box (3-D) as two triangular prisms, split by the plane through the
+#: corners 1, 2, 5 and 6 (the diagonal from (xmax, ymin) to (xmin, ymax) of the bottom and top
+#: faces, as for the aligned box: box_diagonal_cells): the bottom triangles of each, as corner
+#: indices (the top ones are the same + 4). Measured on 40 random turned boxes (exploration
+#: cases rb00-rb39, docs in /work/notes/poly2.md) and polygon_turned-box-solid_3d.
+BOX_PRISMS = ((0, 1, 2), (1, 3, 2))
+
+
+def _prism_planes_inside(lat, kb, kt):
+    """Lattice points strictly inside the five planes of a prism with snapped vertices ``kb``
+    (bottom) and ``kt`` (top), as GenCase fills a solid turned box: its two caps (B0, B1, B2),
+    (T0, T1, T2) and, for each wall from point i to point j, the plane (B_i, B_j, T_i) (not one
+    of the wall's two drawn triangles when the snapped wall is not planar). A plane (V0, V1, V2)
+    is tested in metres (vertices and points at ``pointmin + k dp``) as ``n.P - n.V1 > 0`` with
+    ``n = (V2 - V1) x (V0 - V1)`` turned towards the prism's centre: of the arithmetic tried,
+    this decides the points lying exactly on a plane as GenCase does (24 of 25 such points)."""
+    dp = lat.dp
+    cen = np.concatenate([kb, kt]).mean(axis=0)
+    planes = [(kb[0], kb[1], kb[2]), (kt[0], kt[1], kt[2])]
+    planes += [(kb[i], kb[(i + 1) % 3], kt[i]) for i in range(3)]
+    normals = []
+    for v0, v1, v2 in planes:
+        a0, a1, a2, cw = (lat.pmin + v * dp for v in (v0, v1, v2, cen))
+        n = np.cross(a2 - a1, a0 - a1)
+        if n @ (cw - a1) < 0:
+            n = -n
+        normals.append((n, a1 @ n))
+    allk = np.concatenate([kb, kt])
+    out = []
+    for lin in _tri_blocks(lat, allk.min(axis=0), allk.max(axis=0), 0.0):
+        pw = lat.pmin + lat.unlinear(lin).astype(np.float64) * dp
+        ins = np.ones(len(lin), bool)
+        for n, d in normals:
+            ins &= pw @ n - d > 0
+        out.append(lin[ins])
+    return _union(out)
+
+
+def box_solid_turned(lat: Lattice, corners):
+    """A solid box under a rotation (3-D), from its 8 transformed ``corners`` (index
+    ``x + 2 y + 4 z``): the two prisms of :data:`BOX_PRISMS`, each drawn as its surface (the
+    two caps and the three walls, each wall as the triangles (B_i, B_j, T_j), (B_i, T_j, T_i),
+    so the inner wall is drawn with both diagonals) and filled with the points strictly inside
+    its five planes (:func:`_prism_planes_inside`)."""
+    k = snap_vertices(lat, corners)
+    out = []
+    for b in BOX_PRISMS:
+        kb, kt = k[list(b)], k[[i + 4 for i in b]]
+        tris = [kb, kt]
+        for i in range(3):
+            j = (i + 1) % 3
+            tris += [np.stack([kb[i], kb[j], kt[j]]), np.stack([kb[i], kt[j], kt[i]])]
+        out.append(triangles(lat, np.array(tris)))
+        out.append(_prism_planes_inside(lat, kb, kt))
+    return _union(out)
+
+
 def box_turned(lat: Lattice, corners, faces, solid):
     """A box under a rotation, as GenCase draws it, from its 8 transformed ``corners``:
-    a solid box is the closed solid between its bottom face (corners 0, 1, 3, 2) and its top
-    face (:func:`closed_extrusion`); the faces of a box drawn by faces are each triangulated
-    as a polygon (:func:`fan`, snapped vertices). Probe cases ``matrix_rotate*`` and
-    ``polygon_turned-box-faces_3d`` match; ``polygon_turned-box-solid_3d`` differs by 1-2 points."""
+    a solid box is :func:`box_solid_turned` in 3-D; in 2-D the closed solid between its bottom
+    face (corners 0, 1, 3, 2) and its top face (:func:`closed_extrusion`), which matches the
+    2-D probe cases and 30 random 2-D turned boxes (exploration r2d00-r2d29) where the two
+    prisms give 3 points too many. The faces of a box drawn by faces are each triangulated
+    as a polygon (:func:`fan`, snapped vertices). Probe cases ``matrix_rotate*``,
+    ``polygon_turned-box-faces_3d`` and ``polygon_turned-box-solid_3d`` match."""
     c = np.asarray(corners, float)
     if solid:
+        if lat.dim == 3:
+            return box_solid_turned(lat, c)
         return closed_extrusion(lat, c[[0, 1, 3, 2]], c[[4, 5, 7, 6]])
     k = snap_vertices(lat, c)
     out = [triangles(lat, fan(k[list(q)], c[list(q)])) for f, q in BOX_QUADS.items() if f in faces]
