@@ -58,10 +58,11 @@ def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=Fals
             if interior_only:
                 out.append(_block(lat, [x + 1 for x in lo], [x - 1 for x in hi]))
                 # GenCase also keeps the cells of its triangulation's inner face (the diagonal
-                # plane) through the inside layers of z: box_diagonal_cells; not when the box is
-                # one cell across in x or y (probe drawmode_box-thin-solid_3d)
+                # plane between its two prisms, BOX_PRISMS) through the inside layers of z:
+                # box_inner_wall_cells; not when the box is one cell across in x or y (probe
+                # drawmode_box-thin-solid_3d)
                 if hi[0] > lo[0] and hi[1] > lo[1]:
-                    out.append(box_diagonal_cells(lat, lo, hi, range(lo[2] + 1, hi[2])))
+                    out.append(box_inner_wall_cells(lat, lo, hi, range(lo[2] + 1, hi[2])))
             else:
                 out.append(_block(lat, lo, hi))
             continue
@@ -125,7 +126,9 @@ def box_edges(lat: Lattice, pmin, pmax):
 #: probe cases drawmode_box-wire (the diagonals of wire mode, 2-D and 3-D), drawmode_box-solid_3d
 #: and default_box-solid_3d (solid mode keeps the diagonal plane through the inside layers of z) and
 #: on 200 exploration boxes (docs/gencase-probes.md): every cell at 0.6 dp is taken (a diagonal
-#: with normal (3, 4)), none at 0.6054 or more, so values in [0.6, 0.6054) fit.
+#: with normal (3, 4)), none at 0.6054 or more, so values in [0.6, 0.6054) fit. Used for the
+#: diagonals of wire mode; solid mode draws the diagonal plane as triangles
+#: (:func:`box_inner_wall_cells`), which also decides the cells at exactly 0.6 dp.
 BOX_DIAGONAL_REACH = 0.6
 
 
@@ -164,6 +167,28 @@ def box_diagonal_cells(lat: Lattice, lo, hi, ks):
         return _empty()
     ijk = np.concatenate([np.c_[ij, np.full(len(ij), k)] for k in ks])
     return np.unique(lat.linear(ijk))
+
+
+def box_inner_wall_cells(lat: Lattice, lo, hi, ks):
+    """Cells of the inner wall of GenCase's two prisms (:data:`BOX_PRISMS`) of a box with the
+    cell range ``lo``..``hi`` (unclipped), in the layers ``ks`` of z, inside the box: the wall
+    through the corners 1, 2, 5, 6 (the diagonal from ``(lo[0], hi[1])`` to ``(hi[0], lo[1])``)
+    drawn as the triangles of both prisms, (1, 2, 6), (1, 6, 5) and (2, 1, 5), (2, 5, 6)
+    (:func:`triangles`). For an axis-aligned box this is the band of cells within 0.6 dp of the
+    diagonal (:func:`box_diagonal_cells`), except at exactly 0.6 dp, where the triangles'
+    arithmetic decides as GenCase does in 19 of 24 exploration boxes (tie_*: every cell at
+    0.6 dp of a (3, 4) or (4, 3) diagonal), where taking them all matches 4."""
+    ks = [k for k in ks if 0 <= k < lat.n[2] and lo[2] <= k <= hi[2]]
+    if not ks:
+        return _empty()
+    c = {1: (hi[0], lo[1], lo[2]), 2: (lo[0], hi[1], lo[2]), 5: (hi[0], lo[1], hi[2]), 6: (lo[0], hi[1], hi[2])}
+    tris = np.array([[c[a], c[b], c[d]] for a, b, d in ((1, 2, 6), (1, 6, 5), (2, 1, 5), (2, 5, 6))], float)
+    cells = triangles(lat, tris)
+    ijk = lat.unlinear(cells)
+    keep = np.isin(ijk[:, 2], ks)
+    for a in (0, 1):
+        keep &= (ijk[:, a] >= lo[a]) & (ijk[:, a] <= hi[a])
+    return cells[keep]
 
 
 def box_wire(lat: Lattice, pmin, pmax):

@@ -33,10 +33,6 @@ KNOWN_MISMATCHES = {
         "GenCase's own variable H (smoothing length) replaces the user's H: missing 7, extra 25, wrong 0",
     "polygon_pentagon_2d_dp0.01":
         "a point exactly 0.6 dp from a snapped triangle's edge (in its plane), float noise: missing 1, extra 0, wrong 0",
-    "polygon_turned-box-solid_3d_dp0.008":
-        "a solid box turned about (1, 1, 0.5): GenCase's triangles of its faces are not known: missing 2, extra 0, wrong 0",
-    "polygon_turned-box-solid_3d_dp0.01":
-        "a solid box turned about (1, 1, 0.5): GenCase's triangles of its faces are not known: missing 1, extra 0, wrong 0",
 }
 
 
