@@ -716,76 +716,88 @@ BOX_QUADS = {"bottom": (1, 3, 2, 0), "top": (5, 7, 6, 4), "front": (1, 5, 4, 0),
              "back": (3, 7, 6, 2), "left": (2, 6, 4, 0), "right": (3, 7, 5, 1)}
 
 
-#: GenCase draws a solid turned box (3-D) as two triangular prisms, split by the plane through the
+#: GenCase draws a solid turned box as two triangular prisms, split by the plane through the
 #: corners 1, 2, 5 and 6 (the diagonal from (xmax, ymin) to (xmin, ymax) of the bottom and top
-#: faces, as for the aligned box: box_diagonal_cells): the bottom triangles of each, as corner
-#: indices (the top ones are the same + 4). Measured on 40 random turned boxes (exploration
-#: cases rb00-rb39, docs in /work/notes/poly2.md) and polygon_turned-box-solid_3d.
+#: faces, as for the aligned box: box_inner_wall_cells): the bottom triangles of each, as corner
+#: indices (the top ones are the same + 4). Measured on polygon_turned-box-solid_3d, the
+#: matrix_rotate* probe cases and 70 random turned boxes (exploration, /work/notes/poly2.md).
 BOX_PRISMS = ((0, 1, 2), (1, 3, 2))
+
+
+def _plane_normals(lat, planes, centre):
+    """For each plane (V0, V1, V2) (lattice coordinates), ``(n, n.V1)`` in metres (vertices at
+    ``pointmin + k dp``) with ``n = (V2 - V1) x (V0 - V1)`` turned towards ``centre``: a point
+    ``P`` (metres) is strictly inside when ``n.P - n.V1 > 0``. Of the arithmetic tried, this
+    decides the points lying exactly on a plane as GenCase does (24 of 25 such points)."""
+    out = []
+    cw = lat.pmin + np.asarray(centre, float) * lat.dp
+    for v0, v1, v2 in planes:
+        a0, a1, a2 = (lat.pmin + np.asarray(v, float) * lat.dp for v in (v0, v1, v2))
+        n = np.cross(a2 - a1, a0 - a1)
+        if n @ (cw - a1) < 0:
+            n = -n
+        out.append((n, a1 @ n))
+    return out
+
+
+def _strictly_inside(lat, cells, normals):
+    pw = lat.pmin + lat.unlinear(cells).astype(np.float64) * lat.dp
+    keep = np.ones(len(cells), bool)
+    for n, d in normals:
+        keep &= pw @ n - d > 0
+    return cells[keep]
 
 
 def _prism_planes_inside(lat, kb, kt):
     """Lattice points strictly inside the five planes of a prism with snapped vertices ``kb``
     (bottom) and ``kt`` (top), as GenCase fills a solid turned box: its two caps (B0, B1, B2),
-    (T0, T1, T2) and, for each wall from point i to point j, the plane (B_i, B_j, T_i) (not one
-    of the wall's two drawn triangles when the snapped wall is not planar). A plane (V0, V1, V2)
-    is tested in metres (vertices and points at ``pointmin + k dp``) as ``n.P - n.V1 > 0`` with
-    ``n = (V2 - V1) x (V0 - V1)`` turned towards the prism's centre: of the arithmetic tried,
-    this decides the points lying exactly on a plane as GenCase does (24 of 25 such points)."""
-    dp = lat.dp
-    cen = np.concatenate([kb, kt]).mean(axis=0)
+    (T0, T1, T2) and, for each wall from point i to point j, the plane (B_i, B_j, T_i) (which is
+    not one of the wall's two drawn triangles when the snapped wall is not planar), tested as
+    :func:`_plane_normals`."""
     planes = [(kb[0], kb[1], kb[2]), (kt[0], kt[1], kt[2])]
     planes += [(kb[i], kb[(i + 1) % 3], kt[i]) for i in range(3)]
-    normals = []
-    for v0, v1, v2 in planes:
-        a0, a1, a2, cw = (lat.pmin + v * dp for v in (v0, v1, v2, cen))
-        n = np.cross(a2 - a1, a0 - a1)
-        if n @ (cw - a1) < 0:
-            n = -n
-        normals.append((n, a1 @ n))
+    normals = _plane_normals(lat, planes, np.concatenate([kb, kt]).mean(axis=0))
     allk = np.concatenate([kb, kt])
-    out = []
-    for lin in _tri_blocks(lat, allk.min(axis=0), allk.max(axis=0), 0.0):
-        pw = lat.pmin + lat.unlinear(lin).astype(np.float64) * dp
-        ins = np.ones(len(lin), bool)
-        for n, d in normals:
-            ins &= pw @ n - d > 0
-        out.append(lin[ins])
+    out = [_strictly_inside(lat, lin, normals)
+           for lin in _tri_blocks(lat, allk.min(axis=0), allk.max(axis=0), 0.0)]
     return _union(out)
 
 
 def box_solid_turned(lat: Lattice, corners):
-    """A solid box under a rotation (3-D), from its 8 transformed ``corners`` (index
-    ``x + 2 y + 4 z``): the two prisms of :data:`BOX_PRISMS`, each drawn as its surface (the
-    two caps and the three walls, each wall as the triangles (B_i, B_j, T_j), (B_i, T_j, T_i),
-    so the inner wall is drawn with both diagonals) and filled with the points strictly inside
-    its five planes (:func:`_prism_planes_inside`)."""
+    """A solid box under a rotation, from its 8 transformed ``corners`` (index ``x + 2 y + 4 z``):
+    the two prisms of :data:`BOX_PRISMS`, each
+    - drawn as its surface: the two caps and the two outer walls, each wall as the triangles
+      (B_i, B_j, T_j), (B_i, T_j, T_i) (:func:`triangles`);
+    - and its inner wall (corners 1, 2, 5, 6) in the same way but only the cells strictly
+      between its two cap planes (so the inner wall is drawn with both diagonals, one from
+      each prism, and does not reach past the bottom and top faces);
+    - filled with the points strictly inside its five planes (:func:`_prism_planes_inside`).
+    The same holds in 2-D (the box's y range is then the -1..1 of the case)."""
     k = snap_vertices(lat, corners)
     out = []
     for b in BOX_PRISMS:
         kb, kt = k[list(b)], k[[i + 4 for i in b]]
-        tris = [kb, kt]
+        outer, inner = [kb, kt], []
         for i in range(3):
             j = (i + 1) % 3
-            tris += [np.stack([kb[i], kb[j], kt[j]]), np.stack([kb[i], kt[j], kt[i]])]
-        out.append(triangles(lat, np.array(tris)))
+            wall = [np.stack([kb[i], kb[j], kt[j]]), np.stack([kb[i], kt[j], kt[i]])]
+            (inner if {b[i], b[j]} == {1, 2} else outer).extend(wall)
+        out.append(triangles(lat, np.array(outer)))
+        caps = _plane_normals(lat, [(kb[0], kb[1], kb[2]), (kt[0], kt[1], kt[2])],
+                              np.concatenate([kb, kt]).mean(axis=0))
+        out.append(_strictly_inside(lat, triangles(lat, np.array(inner)), caps))
         out.append(_prism_planes_inside(lat, kb, kt))
     return _union(out)
 
 
 def box_turned(lat: Lattice, corners, faces, solid):
     """A box under a rotation, as GenCase draws it, from its 8 transformed ``corners``:
-    a solid box is :func:`box_solid_turned` in 3-D; in 2-D the closed solid between its bottom
-    face (corners 0, 1, 3, 2) and its top face (:func:`closed_extrusion`), which matches the
-    2-D probe cases and 30 random 2-D turned boxes (exploration r2d00-r2d29) where the two
-    prisms give 3 points too many. The faces of a box drawn by faces are each triangulated
-    as a polygon (:func:`fan`, snapped vertices). Probe cases ``matrix_rotate*``,
+    a solid box is :func:`box_solid_turned`; the faces of a box drawn by faces are each
+    triangulated as a polygon (:func:`fan`, snapped vertices). Probe cases ``matrix_rotate*``,
     ``polygon_turned-box-faces_3d`` and ``polygon_turned-box-solid_3d`` match."""
     c = np.asarray(corners, float)
     if solid:
-        if lat.dim == 3:
-            return box_solid_turned(lat, c)
-        return closed_extrusion(lat, c[[0, 1, 3, 2]], c[[4, 5, 7, 6]])
+        return box_solid_turned(lat, c)
     k = snap_vertices(lat, c)
     out = [triangles(lat, fan(k[list(q)], c[list(q)])) for f, q in BOX_QUADS.items() if f in faces]
     return _union(out)
