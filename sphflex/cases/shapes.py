@@ -748,18 +748,24 @@ def _strictly_inside(lat, cells, normals):
     return cells[keep]
 
 
-def _prism_planes_inside(lat, kb, kt):
+def _prism_planes_inside(lat, kb, kt, bounds=None):
     """Lattice points strictly inside the five planes of a prism with snapped vertices ``kb``
     (bottom) and ``kt`` (top), as GenCase fills a solid turned box: its two caps (B0, B1, B2),
     (T0, T1, T2) and, for each wall from point i to point j, the plane (B_i, B_j, T_i) (which is
     not one of the wall's two drawn triangles when the snapped wall is not planar), tested as
-    :func:`_plane_normals`."""
+    :func:`_plane_normals`. Such a plane can leave the prism's bounding box by a fraction of a
+    cell: the points tested are those of ``bounds`` (lattice coordinates (lo, hi); default the
+    prism's bounding box). For a turned box GenCase tests the bounding box of all its 8 snapped
+    corners: exploration rb14 keeps a point outside its prism's box but inside the whole box's;
+    rb38 and polygon_turned-box-solid_3d_dp0.008 leave out a point on a plane just outside the
+    whole box's."""
     planes = [(kb[0], kb[1], kb[2]), (kt[0], kt[1], kt[2])]
     planes += [(kb[i], kb[(i + 1) % 3], kt[i]) for i in range(3)]
     normals = _plane_normals(lat, planes, np.concatenate([kb, kt]).mean(axis=0))
-    allk = np.concatenate([kb, kt])
-    out = [_strictly_inside(lat, lin, normals)
-           for lin in _tri_blocks(lat, allk.min(axis=0), allk.max(axis=0), 0.0)]
+    if bounds is None:
+        allk = np.concatenate([kb, kt])
+        bounds = (allk.min(axis=0), allk.max(axis=0))
+    out = [_strictly_inside(lat, lin, normals) for lin in _tri_blocks(lat, bounds[0], bounds[1], 0.0)]
     return _union(out)
 
 
@@ -771,7 +777,8 @@ def box_solid_turned(lat: Lattice, corners):
     - and its inner wall (corners 1, 2, 5, 6) in the same way but only the cells strictly
       between its two cap planes (so the inner wall is drawn with both diagonals, one from
       each prism, and does not reach past the bottom and top faces);
-    - filled with the points strictly inside its five planes (:func:`_prism_planes_inside`).
+    - filled with the points of the box's bounding box (snapped corners) strictly inside its
+      five planes (:func:`_prism_planes_inside`).
     The same holds in 2-D (the box's y range is then the -1..1 of the case)."""
     k = snap_vertices(lat, corners)
     out = []
@@ -786,7 +793,7 @@ def box_solid_turned(lat: Lattice, corners):
         caps = _plane_normals(lat, [(kb[0], kb[1], kb[2]), (kt[0], kt[1], kt[2])],
                               np.concatenate([kb, kt]).mean(axis=0))
         out.append(_strictly_inside(lat, triangles(lat, np.array(inner)), caps))
-        out.append(_prism_planes_inside(lat, kb, kt))
+        out.append(_prism_planes_inside(lat, kb, kt, (k.min(axis=0), k.max(axis=0))))
     return _union(out)
 
 
