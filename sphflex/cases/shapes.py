@@ -784,7 +784,10 @@ def box_solid_turned(lat: Lattice, corners):
     out = []
     for b in BOX_PRISMS:
         kb, kt = k[list(b)], k[[i + 4 for i in b]]
-        outer, inner = [kb, kt], []
+        # the caps as (P1, P2, P0): only the points exactly 0.6 dp from a cap's plane depend on
+        # which vertex comes first (_tri_reach); P1 or P2 first fits all 120 exploration boxes,
+        # P0 first misses 5 such points (rb29, rc72)
+        outer, inner = [np.roll(kb, -1, axis=0), np.roll(kt, -1, axis=0)], []
         for i in range(3):
             j = (i + 1) % 3
             wall = [np.stack([kb[i], kb[j], kt[j]]), np.stack([kb[i], kt[j], kt[i]])]
