@@ -736,15 +736,22 @@ def _plane_normals(lat, planes, centre):
         n = np.cross(a2 - a1, a0 - a1)
         if n @ (cw - a1) < 0:
             n = -n
-        out.append((n, a1 @ n))
+        out.append((n, _dot3(a1, n)))
     return out
+
+
+def _dot3(p, n):
+    """``p . n`` summed as x, then y, then z, element by element (a matrix product may round
+    differently, which decides the points lying exactly on a plane)."""
+    p = np.asarray(p, float)
+    return (p[..., 0] * n[0] + p[..., 1] * n[1]) + p[..., 2] * n[2]
 
 
 def _strictly_inside(lat, cells, normals):
     pw = lat.pmin + lat.unlinear(cells).astype(np.float64) * lat.dp
     keep = np.ones(len(cells), bool)
     for n, d in normals:
-        keep &= pw @ n - d > 0
+        keep &= _dot3(pw, n) - d > 0
     return cells[keep]
 
 

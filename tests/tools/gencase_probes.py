@@ -622,6 +622,16 @@ def _polygon_more():
             (0.0, 0.0, 0.0), (0.13, 0.01, 0.05), (0.14, 0.12, 0.0), (0.01, 0.11, 0.06)])),
         ("polygon_turned-box-faces", 3, turn + box("left | top | front", (0, 0, 0), (0.07, 0.05, 0.04))),
         ("polygon_turned-box-solid", 3, turn + box("solid", (0, 0, 0), (0.07, 0.05, 0.04))),
+        # a solid turned box is two prisms split by the plane of corners 1, 2, 5, 6 (its band
+        # reaches past the box near edges 1-5 and 2-6, not past the bottom and top faces)
+        ("polygon_turned-box-solid-b", 3, '<move x="0.0623" y="0.0777" z="0.0521" />\n'
+         '<rotate ang="61.994" x="0.161" y="-0.147" z="1" />\n'
+         + box("solid", (0, 0, 0), (0.0515, 0.056, 0.0775))),
+        ("polygon_turned-box-solid-c", 3, '<move x="0.0727" y="0.0557" z="0.058" />\n'
+         '<rotate ang="57.194" x="-0.259" y="1" z="0.038" />\n'
+         + box("solid", (0, 0, 0), (0.0568, 0.0674, 0.0748))),
+        ("polygon_turned-box-solid", 2, '<move x="0.0539" y="0" z="0.0583" />\n<rotate ang="74.387" x="0" y="1" z="0" />\n'
+         + box("solid", (0, -1, 0), (0.035, 2, 0.0558))),
         ("extrude_closed-turned-layers", 3, '<move x="0.05" y="0.02" z="0.03" />\n'
          '<rotate ang="35" x="1" y="0" z="0" />\n'
          + points_el("drawextrude", [(0.01, 0.01, 0.0), (0.09, 0.02, 0.0), (0.04, 0.08, 0.0)], ' closed="true"',
