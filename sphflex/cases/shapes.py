@@ -496,6 +496,13 @@ def _seg_d2(p, a, b):
     return np.einsum("ij,ij->i", r, r)
 
 
+def _dot3(p, n):
+    """``p . n`` summed as x, then y, then z, element by element (a matrix product may round
+    differently, which decides the points lying exactly on a plane)."""
+    p = np.asarray(p, float)
+    return (p[..., 0] * n[0] + p[..., 1] * n[1]) + p[..., 2] * n[2]
+
+
 def _tri_reach(lat: Lattice, q, a, b, c, reach):
     """Which lattice points ``q`` (N, 3, lattice coordinates) GenCase's triangle ``abc``
     (snapped, lattice coordinates) takes: less than ``reach`` dp from the triangle's plane, and
@@ -503,9 +510,11 @@ def _tri_reach(lat: Lattice, q, a, b, c, reach):
     a degenerate triangle (a segment or a point): less than ``reach`` dp from it.
 
     The distance to the plane is computed in metres as ``|n.P - n.A| / |n|`` with
-    ``n = (B - A) x (C - A)`` (the vertices and points at ``pointmin + k dp``): of the
-    arithmetic tried, this is the one that decides the points at exactly ``reach`` dp from the
-    plane as GenCase does (45 of the 46 such probe points)."""
+    ``n = (B - A) x (C - A)`` (the vertices and points at ``pointmin + k dp``), each dot
+    product summed x, then y, then z (:func:`_dot3`): of the arithmetic tried, this is the one
+    that decides the points at exactly ``reach`` dp from the plane as GenCase does (45 of the
+    46 such probe points; with the dot products as matrix products, which round differently,
+    the solid-mode tie boxes tie_* and 3 of 120 random turned boxes differ)."""
     r2 = reach * reach
     n = np.cross(b - a, c - a)
     nn = n @ n
@@ -524,7 +533,7 @@ def _tri_reach(lat: Lattice, q, a, b, c, reach):
     aw, bw, cw = (lat.pmin + v * dp for v in (a, b, c))
     nw = np.cross(bw - aw, cw - aw)
     pw = lat.pmin + q * dp
-    hw = np.abs(pw @ nw - nw @ aw) / math.sqrt(nw @ nw)
+    hw = np.abs(_dot3(pw, nw) - _dot3(aw, nw)) / math.sqrt(_dot3(nw, nw))
     return (hw < reach * dp) & (din < r2)
 
 
@@ -740,13 +749,6 @@ def _plane_normals(lat, planes, centre):
     return out
 
 
-def _dot3(p, n):
-    """``p . n`` summed as x, then y, then z, element by element (a matrix product may round
-    differently, which decides the points lying exactly on a plane)."""
-    p = np.asarray(p, float)
-    return (p[..., 0] * n[0] + p[..., 1] * n[1]) + p[..., 2] * n[2]
-
-
 def _strictly_inside(lat, cells, normals):
     pw = lat.pmin + lat.unlinear(cells).astype(np.float64) * lat.dp
     keep = np.ones(len(cells), bool)
@@ -792,8 +794,8 @@ def box_solid_turned(lat: Lattice, corners):
     for b in BOX_PRISMS:
         kb, kt = k[list(b)], k[[i + 4 for i in b]]
         # the caps as (P1, P2, P0): only the points exactly 0.6 dp from a cap's plane depend on
-        # which vertex comes first (_tri_reach); P1 or P2 first fits all 120 exploration boxes,
-        # P0 first misses 5 such points (rb29, rc72)
+        # which vertex comes first (_tri_reach); P1 or P2 first fits all 120 random 3-D
+        # exploration boxes, P0 first misses 2 such points (rb29)
         outer, inner = [np.roll(kb, -1, axis=0), np.roll(kt, -1, axis=0)], []
         for i in range(3):
             j = (i + 1) % 3
