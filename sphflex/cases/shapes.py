@@ -126,16 +126,19 @@ def box_edges(lat: Lattice, pmin, pmax):
 #: probe cases drawmode_box-wire (the diagonals of wire mode, 2-D and 3-D), drawmode_box-solid_3d
 #: and default_box-solid_3d (solid mode keeps the diagonal plane through the inside layers of z) and
 #: on 200 exploration boxes (docs/gencase-probes.md): every cell at 0.6 dp is taken (a diagonal
-#: with normal (3, 4)), none at 0.6054 or more, so values in [0.6, 0.6054) fit. Used for the
-#: diagonals of wire mode; solid mode draws the diagonal plane as triangles
-#: (:func:`box_inner_wall_cells`), which also decides the cells at exactly 0.6 dp.
+#: with normal (3, 4)), none at 0.6054 or more, so values in [0.6, 0.6054) fit. The cells at
+#: exactly 0.6 dp are decided by GenCase's arithmetic: wire mode draws each diagonal as a
+#: segment in metres, once in each direction (:func:`box_wire_diagonal_cells`), solid mode the
+#: diagonal plane as triangles (:func:`box_inner_wall_cells`); :func:`box_diagonal_cells` (the
+#: band in lattice indices, ties included) gives their candidate cells.
 BOX_DIAGONAL_REACH = 0.6
 
 
-def box_diagonal_cells(lat: Lattice, lo, hi, ks):
+def box_diagonal_cells(lat: Lattice, lo, hi, ks, reach=None):
     """Cells at most :data:`BOX_DIAGONAL_REACH` from the diagonal from ``(lo[0], hi[1])`` to
     ``(hi[0], lo[1])`` (the box's cell range, unclipped), in the layers ``ks`` of z, inside the box
     and the lattice."""
+    reach = BOX_DIAGONAL_REACH if reach is None else reach
     ks = np.asarray([k for k in ks if 0 <= k < lat.n[2] and lo[2] <= k <= hi[2]], dtype=np.int64)
     if ks.size == 0:
         return _empty()
@@ -151,10 +154,10 @@ def box_diagonal_cells(lat: Lattice, lo, hi, ks):
     us = np.arange(lim[u][0], lim[u][1] + 1, dtype=np.int64)
     if length == 0:
         vline = np.full(len(us), a[v])
-        width = BOX_DIAGONAL_REACH
+        width = reach
     else:
         vline = a[v] + (us - a[u]) * (d[v] / d[u])
-        width = BOX_DIAGONAL_REACH * length / abs(d[u])
+        width = reach * length / abs(d[u])
     out = []
     for dv in range(-int(math.ceil(width)) - 1, int(math.ceil(width)) + 2):
         vs = np.round(vline).astype(np.int64) + dv
@@ -191,15 +194,49 @@ def box_inner_wall_cells(lat: Lattice, lo, hi, ks):
     return cells[keep]
 
 
+def _seg_reach_m(lat: Lattice, q, a, b, reach):
+    """Which lattice points ``q`` (N, 3, lattice coordinates) lie less than ``reach`` dp from the
+    segment from ``a`` to ``b`` (lattice coordinates), computed in metres (points at
+    ``pointmin + k dp``) as GenCase appears to: ``t = (AQ.AB) / (AB.AB)`` clipped to [0, 1],
+    ``r = AQ - t AB``, ``r.r < (reach dp)^2``, each dot product summed x, y, z (:func:`_dot3`).
+    The result depends on the direction (A to B or B to A) only for points at exactly ``reach``."""
+    dp = lat.dp
+    aw, bw = lat.pmin + np.asarray(a, float) * dp, lat.pmin + np.asarray(b, float) * dp
+    ab = bw - aw
+    aq = lat.pmin + np.asarray(q, float) * dp - aw
+    ll = _dot3(ab, ab)
+    t = np.clip(_dot3(aq, ab) / np.where(ll > 0, ll, 1.0), 0.0, 1.0)
+    r = aq - t[:, None] * ab
+    return _dot3(r, r) < (reach * dp) ** 2
+
+
+def box_wire_diagonal_cells(lat: Lattice, lo, hi, ks):
+    """The diagonals of wire mode: in each layer ``ks`` of z, the cells inside the box's cell
+    range ``lo``..``hi`` (unclipped) less than :data:`BOX_DIAGONAL_REACH` dp from the segment
+    from ``(lo[0], hi[1])`` to ``(hi[0], lo[1])``, taken when either direction of the segment
+    takes them (:func:`_seg_reach_m`: the edge shared by the face's two triangles, drawn once
+    for each). This decides the cells at exactly 0.6 dp as GenCase on all 48 such cells of the
+    exploration wire boxes wtie_* (4x3, 3x4, 8x6, 6x8 cells at 3 dp and 2 offsets); taking them
+    all (:func:`box_diagonal_cells`) matches 16 of them."""
+    cells = box_diagonal_cells(lat, lo, hi, ks, reach=BOX_DIAGONAL_REACH + 0.05)    # candidates
+    if not cells.size:
+        return cells
+    q = lat.unlinear(cells).astype(np.float64)
+    a = np.stack([np.full(len(q), lo[0]), np.full(len(q), hi[1]), q[:, 2]], axis=1)
+    b = np.stack([np.full(len(q), hi[0]), np.full(len(q), lo[1]), q[:, 2]], axis=1)
+    keep = _seg_reach_m(lat, q, a, b, BOX_DIAGONAL_REACH) | _seg_reach_m(lat, q, b, a, BOX_DIAGONAL_REACH)
+    return cells[keep]
+
+
 def box_wire(lat: Lattice, pmin, pmax):
     """Draw mode ``wire``: the 12 edges and the diagonals of the bottom and top faces
-    (:data:`BOX_DIAGONAL_REACH`)."""
+    (:func:`box_wire_diagonal_cells`)."""
     lo, hi = [], []
     for a in range(3):
         l_, h_ = _range(lat, pmin[a], pmax[a], a)
         lo.append(l_)
         hi.append(h_)
-    return _union([box_edges(lat, pmin, pmax), box_diagonal_cells(lat, lo, hi, sorted({lo[2], hi[2]}))])
+    return _union([box_edges(lat, pmin, pmax), box_wire_diagonal_cells(lat, lo, hi, sorted({lo[2], hi[2]}))])
 
 
 def _range(lat: Lattice, a: float, b: float, axis: int):
@@ -500,7 +537,8 @@ def _dot3(p, n):
     """``p . n`` summed as x, then y, then z, element by element (a matrix product may round
     differently, which decides the points lying exactly on a plane)."""
     p = np.asarray(p, float)
-    return (p[..., 0] * n[0] + p[..., 1] * n[1]) + p[..., 2] * n[2]
+    n = np.asarray(n, float)
+    return (p[..., 0] * n[..., 0] + p[..., 1] * n[..., 1]) + p[..., 2] * n[..., 2]
 
 
 def _tri_reach(lat: Lattice, q, a, b, c, reach):
