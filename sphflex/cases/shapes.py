@@ -715,10 +715,21 @@ def quads(lat: Lattice, quad_list):
 
 def prism(lat: Lattice, pts, surface=True, inside=True):
     """GenCase's ``drawprism``: the triangle of points 0-2, the triangle of points 3-5 and the
-    three side quadrilaterals (:func:`closed_extrusion`; probe cases ``refused_drawprism_*``,
-    ``polygon_prism-*``)."""
+    three side quadrilaterals (the surface of :func:`closed_extrusion`; probe cases
+    ``refused_drawprism_*``, ``polygon_prism-*``), filled (when the first triangle's normal
+    points towards the second) with the points strictly inside its five planes, as a solid
+    turned box's prisms (:func:`_prism_planes_inside`; exploration prism3_rot, a prism turned
+    about (1, 1, 0), where the inside of the snapped mesh misses 1-3 points)."""
     k = np.asarray(pts, float)
-    return closed_extrusion(lat, k[0:3], k[3:6], surface=surface, inside=inside)
+    skin = closed_extrusion(lat, k[0:3], k[3:6], surface=True, inside=False)
+    if not inside:
+        return skin if surface else _empty()
+    kb, kt = snap_vertices(lat, k[0:3]), snap_vertices(lat, k[3:6])
+    n = np.cross(kb[1] - kb[0], kb[2] - kb[0])
+    if n @ (kt.mean(axis=0) - kb.mean(axis=0)) <= 0:
+        return skin if surface else _empty()
+    inner = _prism_planes_inside(lat, kb, kt)
+    return _union([skin, inner]) if surface else np.setdiff1d(inner, skin)
 
 
 def closed_extrusion(lat: Lattice, base, top, skip=(), surface=True, inside=True):

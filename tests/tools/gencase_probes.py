@@ -613,6 +613,9 @@ def _polygon_more():
         ("polygon_prism-reversed", 3, points_el("drawprism", [prism[i] for i in (2, 1, 0, 5, 4, 3)])),
         ("polygon_prism-face", 3, '<setdrawmode mode="face" />\n' + points_el("drawprism", prism)),
         ("polygon_prism-solid", 3, '<setdrawmode mode="solid" />\n' + points_el("drawprism", prism)),
+        # filled with the points strictly inside its five planes (not the snapped mesh's inside)
+        ("polygon_prism-turned", 3, '<move x="0.05" y="0.05" z="0.02" />\n<rotate ang="25" x="1" y="1" z="0" />\n'
+         + points_el("drawprism", prism)),
         ("polygon_beach", 3, points_el("drawbeach", beach)),
         ("polygon_beach-below", 3, points_el("drawbeach", below)),
         ("polygon_beach-mask5", 3, points_el("drawbeach", beach, ' mask="5"')),
