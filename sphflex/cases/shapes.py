@@ -177,20 +177,18 @@ def box_inner_wall_cells(lat: Lattice, lo, hi, ks):
     cell range ``lo``..``hi`` (unclipped), in the layers ``ks`` of z, inside the box: the wall
     through the corners 1, 2, 5, 6 (the diagonal from ``(lo[0], hi[1])`` to ``(hi[0], lo[1])``)
     drawn as the triangles of both prisms, (1, 2, 6), (1, 6, 5) and (2, 1, 5), (2, 5, 6)
-    (:func:`triangles`). For an axis-aligned box this is the band of cells within 0.6 dp of the
-    diagonal (:func:`box_diagonal_cells`), except at exactly 0.6 dp, where the triangles'
-    arithmetic decides as GenCase does in 19 of 24 exploration boxes (tie_*: every cell at
-    0.6 dp of a (3, 4) or (4, 3) diagonal), where taking them all matches 4."""
-    ks = [k for k in ks if 0 <= k < lat.n[2] and lo[2] <= k <= hi[2]]
-    if not ks:
-        return _empty()
+    (:func:`_tri_reach`). For an axis-aligned box this is the band of cells within 0.6 dp of the
+    diagonal (:func:`box_diagonal_cells`, which gives the candidates), except at exactly 0.6 dp,
+    where the triangles' arithmetic decides as GenCase does in all 24 exploration boxes tie_*
+    (every cell at 0.6 dp of a (3, 4) or (4, 3) diagonal; taking them all matches 4)."""
+    cells = box_diagonal_cells(lat, lo, hi, ks, reach=BOX_DIAGONAL_REACH + 0.05)
+    if not cells.size:
+        return cells
+    q = lat.unlinear(cells).astype(np.float64)
     c = {1: (hi[0], lo[1], lo[2]), 2: (lo[0], hi[1], lo[2]), 5: (hi[0], lo[1], hi[2]), 6: (lo[0], hi[1], hi[2])}
-    tris = np.array([[c[a], c[b], c[d]] for a, b, d in ((1, 2, 6), (1, 6, 5), (2, 1, 5), (2, 5, 6))], float)
-    cells = triangles(lat, tris)
-    ijk = lat.unlinear(cells)
-    keep = np.isin(ijk[:, 2], ks)
-    for a in (0, 1):
-        keep &= (ijk[:, a] >= lo[a]) & (ijk[:, a] <= hi[a])
+    keep = np.zeros(len(cells), bool)
+    for t in ((1, 2, 6), (1, 6, 5), (2, 1, 5), (2, 5, 6)):
+        keep |= _tri_reach(lat, q, *(np.array(c[i], float) for i in t), TRI_REACH)
     return cells[keep]
 
 
