@@ -58,10 +58,11 @@ def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=Fals
             if interior_only:
                 out.append(_block(lat, [x + 1 for x in lo], [x - 1 for x in hi]))
                 # GenCase also keeps the cells of its triangulation's inner face (the diagonal
-                # plane) through the inside layers of z: box_diagonal_cells; not when the box is
-                # one cell across in x or y (probe drawmode_box-thin-solid_3d)
+                # plane between its two prisms, BOX_PRISMS) through the inside layers of z:
+                # box_inner_wall_cells; not when the box is one cell across in x or y (probe
+                # drawmode_box-thin-solid_3d)
                 if hi[0] > lo[0] and hi[1] > lo[1]:
-                    out.append(box_diagonal_cells(lat, lo, hi, range(lo[2] + 1, hi[2])))
+                    out.append(box_inner_wall_cells(lat, lo, hi, range(lo[2] + 1, hi[2])))
             else:
                 out.append(_block(lat, lo, hi))
             continue
@@ -125,14 +126,19 @@ def box_edges(lat: Lattice, pmin, pmax):
 #: probe cases drawmode_box-wire (the diagonals of wire mode, 2-D and 3-D), drawmode_box-solid_3d
 #: and default_box-solid_3d (solid mode keeps the diagonal plane through the inside layers of z) and
 #: on 200 exploration boxes (docs/gencase-probes.md): every cell at 0.6 dp is taken (a diagonal
-#: with normal (3, 4)), none at 0.6054 or more, so values in [0.6, 0.6054) fit.
+#: with normal (3, 4)), none at 0.6054 or more, so values in [0.6, 0.6054) fit. The cells at
+#: exactly 0.6 dp are decided by GenCase's arithmetic: wire mode draws each diagonal as a
+#: segment in metres, once in each direction (:func:`box_wire_diagonal_cells`), solid mode the
+#: diagonal plane as triangles (:func:`box_inner_wall_cells`); :func:`box_diagonal_cells` (the
+#: band in lattice indices, ties included) gives their candidate cells.
 BOX_DIAGONAL_REACH = 0.6
 
 
-def box_diagonal_cells(lat: Lattice, lo, hi, ks):
+def box_diagonal_cells(lat: Lattice, lo, hi, ks, reach=None):
     """Cells at most :data:`BOX_DIAGONAL_REACH` from the diagonal from ``(lo[0], hi[1])`` to
     ``(hi[0], lo[1])`` (the box's cell range, unclipped), in the layers ``ks`` of z, inside the box
     and the lattice."""
+    reach = BOX_DIAGONAL_REACH if reach is None else reach
     ks = np.asarray([k for k in ks if 0 <= k < lat.n[2] and lo[2] <= k <= hi[2]], dtype=np.int64)
     if ks.size == 0:
         return _empty()
@@ -148,10 +154,10 @@ def box_diagonal_cells(lat: Lattice, lo, hi, ks):
     us = np.arange(lim[u][0], lim[u][1] + 1, dtype=np.int64)
     if length == 0:
         vline = np.full(len(us), a[v])
-        width = BOX_DIAGONAL_REACH
+        width = reach
     else:
         vline = a[v] + (us - a[u]) * (d[v] / d[u])
-        width = BOX_DIAGONAL_REACH * length / abs(d[u])
+        width = reach * length / abs(d[u])
     out = []
     for dv in range(-int(math.ceil(width)) - 1, int(math.ceil(width)) + 2):
         vs = np.round(vline).astype(np.int64) + dv
@@ -166,15 +172,69 @@ def box_diagonal_cells(lat: Lattice, lo, hi, ks):
     return np.unique(lat.linear(ijk))
 
 
+def box_inner_wall_cells(lat: Lattice, lo, hi, ks):
+    """Cells of the inner wall of GenCase's two prisms (:data:`BOX_PRISMS`) of a box with the
+    cell range ``lo``..``hi`` (unclipped), in the layers ``ks`` of z, inside the box: the wall
+    through the corners 1, 2, 5, 6 (the diagonal from ``(lo[0], hi[1])`` to ``(hi[0], lo[1])``)
+    drawn as the triangles of both prisms, (1, 2, 6), (1, 6, 5) and (2, 1, 5), (2, 5, 6)
+    (:func:`_tri_reach`). For an axis-aligned box this is the band of cells within 0.6 dp of the
+    diagonal (:func:`box_diagonal_cells`, which gives the candidates), except at exactly 0.6 dp,
+    where the triangles' arithmetic decides as GenCase does in all 24 exploration boxes tie_*
+    (every cell at 0.6 dp of a (3, 4) or (4, 3) diagonal; taking them all matches 4)."""
+    cells = box_diagonal_cells(lat, lo, hi, ks, reach=BOX_DIAGONAL_REACH + 0.05)
+    if not cells.size:
+        return cells
+    q = lat.unlinear(cells).astype(np.float64)
+    c = {1: (hi[0], lo[1], lo[2]), 2: (lo[0], hi[1], lo[2]), 5: (hi[0], lo[1], hi[2]), 6: (lo[0], hi[1], hi[2])}
+    keep = np.zeros(len(cells), bool)
+    for t in ((1, 2, 6), (1, 6, 5), (2, 1, 5), (2, 5, 6)):
+        keep |= _tri_reach(lat, q, *(np.array(c[i], float) for i in t), TRI_REACH)
+    return cells[keep]
+
+
+def _seg_reach_m(lat: Lattice, q, a, b, reach):
+    """Which lattice points ``q`` (N, 3, lattice coordinates) lie less than ``reach`` dp from the
+    segment from ``a`` to ``b`` (lattice coordinates), computed in metres (points at
+    ``pointmin + k dp``) as GenCase appears to: ``t = (AQ.AB) / (AB.AB)`` clipped to [0, 1],
+    ``r = AQ - t AB``, ``r.r < (reach dp)^2``, each dot product summed x, y, z (:func:`_dot3`).
+    The result depends on the direction (A to B or B to A) only for points at exactly ``reach``."""
+    dp = lat.dp
+    aw, bw = lat.pmin + np.asarray(a, float) * dp, lat.pmin + np.asarray(b, float) * dp
+    ab = bw - aw
+    aq = lat.pmin + np.asarray(q, float) * dp - aw
+    ll = _dot3(ab, ab)
+    t = np.clip(_dot3(aq, ab) / np.where(ll > 0, ll, 1.0), 0.0, 1.0)
+    r = aq - t[:, None] * ab
+    return _dot3(r, r) < (reach * dp) ** 2
+
+
+def box_wire_diagonal_cells(lat: Lattice, lo, hi, ks):
+    """The diagonals of wire mode: in each layer ``ks`` of z, the cells inside the box's cell
+    range ``lo``..``hi`` (unclipped) less than :data:`BOX_DIAGONAL_REACH` dp from the segment
+    from ``(lo[0], hi[1])`` to ``(hi[0], lo[1])``, taken when either direction of the segment
+    takes them (:func:`_seg_reach_m`: the edge shared by the face's two triangles, drawn once
+    for each). This decides the cells at exactly 0.6 dp as GenCase on all 48 such cells of the
+    exploration wire boxes wtie_* (4x3, 3x4, 8x6, 6x8 cells at 3 dp and 2 offsets); taking them
+    all (:func:`box_diagonal_cells`) matches 16 of them."""
+    cells = box_diagonal_cells(lat, lo, hi, ks, reach=BOX_DIAGONAL_REACH + 0.05)    # candidates
+    if not cells.size:
+        return cells
+    q = lat.unlinear(cells).astype(np.float64)
+    a = np.stack([np.full(len(q), lo[0]), np.full(len(q), hi[1]), q[:, 2]], axis=1)
+    b = np.stack([np.full(len(q), hi[0]), np.full(len(q), lo[1]), q[:, 2]], axis=1)
+    keep = _seg_reach_m(lat, q, a, b, BOX_DIAGONAL_REACH) | _seg_reach_m(lat, q, b, a, BOX_DIAGONAL_REACH)
+    return cells[keep]
+
+
 def box_wire(lat: Lattice, pmin, pmax):
     """Draw mode ``wire``: the 12 edges and the diagonals of the bottom and top faces
-    (:data:`BOX_DIAGONAL_REACH`)."""
+    (:func:`box_wire_diagonal_cells`)."""
     lo, hi = [], []
     for a in range(3):
         l_, h_ = _range(lat, pmin[a], pmax[a], a)
         lo.append(l_)
         hi.append(h_)
-    return _union([box_edges(lat, pmin, pmax), box_diagonal_cells(lat, lo, hi, sorted({lo[2], hi[2]}))])
+    return _union([box_edges(lat, pmin, pmax), box_wire_diagonal_cells(lat, lo, hi, sorted({lo[2], hi[2]}))])
 
 
 def _range(lat: Lattice, a: float, b: float, axis: int):
@@ -471,6 +531,14 @@ def _seg_d2(p, a, b):
     return np.einsum("ij,ij->i", r, r)
 
 
+def _dot3(p, n):
+    """``p . n`` summed as x, then y, then z, element by element (a matrix product may round
+    differently, which decides the points lying exactly on a plane)."""
+    p = np.asarray(p, float)
+    n = np.asarray(n, float)
+    return (p[..., 0] * n[..., 0] + p[..., 1] * n[..., 1]) + p[..., 2] * n[..., 2]
+
+
 def _tri_reach(lat: Lattice, q, a, b, c, reach):
     """Which lattice points ``q`` (N, 3, lattice coordinates) GenCase's triangle ``abc``
     (snapped, lattice coordinates) takes: less than ``reach`` dp from the triangle's plane, and
@@ -478,9 +546,11 @@ def _tri_reach(lat: Lattice, q, a, b, c, reach):
     a degenerate triangle (a segment or a point): less than ``reach`` dp from it.
 
     The distance to the plane is computed in metres as ``|n.P - n.A| / |n|`` with
-    ``n = (B - A) x (C - A)`` (the vertices and points at ``pointmin + k dp``): of the
-    arithmetic tried, this is the one that decides the points at exactly ``reach`` dp from the
-    plane as GenCase does (45 of the 46 such probe points)."""
+    ``n = (B - A) x (C - A)`` (the vertices and points at ``pointmin + k dp``), each dot
+    product summed x, then y, then z (:func:`_dot3`): of the arithmetic tried, this is the one
+    that decides the points at exactly ``reach`` dp from the plane as GenCase does (45 of the
+    46 such probe points; with the dot products as matrix products, which round differently,
+    the solid-mode tie boxes tie_* and 3 of 120 random turned boxes differ)."""
     r2 = reach * reach
     n = np.cross(b - a, c - a)
     nn = n @ n
@@ -499,7 +569,7 @@ def _tri_reach(lat: Lattice, q, a, b, c, reach):
     aw, bw, cw = (lat.pmin + v * dp for v in (a, b, c))
     nw = np.cross(bw - aw, cw - aw)
     pw = lat.pmin + q * dp
-    hw = np.abs(pw @ nw - nw @ aw) / math.sqrt(nw @ nw)
+    hw = np.abs(_dot3(pw, nw) - _dot3(aw, nw)) / math.sqrt(_dot3(nw, nw))
     return (hw < reach * dp) & (din < r2)
 
 
@@ -643,10 +713,21 @@ def quads(lat: Lattice, quad_list):
 
 def prism(lat: Lattice, pts, surface=True, inside=True):
     """GenCase's ``drawprism``: the triangle of points 0-2, the triangle of points 3-5 and the
-    three side quadrilaterals (:func:`closed_extrusion`; probe cases ``refused_drawprism_*``,
-    ``polygon_prism-*``)."""
+    three side quadrilaterals (the surface of :func:`closed_extrusion`; probe cases
+    ``refused_drawprism_*``, ``polygon_prism-*``), filled (when the first triangle's normal
+    points towards the second) with the points strictly inside its five planes, as a solid
+    turned box's prisms (:func:`_prism_planes_inside`; exploration prism3_rot, a prism turned
+    about (1, 1, 0), where the inside of the snapped mesh misses 1-3 points)."""
     k = np.asarray(pts, float)
-    return closed_extrusion(lat, k[0:3], k[3:6], surface=surface, inside=inside)
+    skin = closed_extrusion(lat, k[0:3], k[3:6], surface=True, inside=False)
+    if not inside:
+        return skin if surface else _empty()
+    kb, kt = snap_vertices(lat, k[0:3]), snap_vertices(lat, k[3:6])
+    n = np.cross(kb[1] - kb[0], kb[2] - kb[0])
+    if n @ (kt.mean(axis=0) - kb.mean(axis=0)) <= 0:
+        return skin if surface else _empty()
+    inner = _prism_planes_inside(lat, kb, kt)
+    return _union([skin, inner]) if surface else np.setdiff1d(inner, skin)
 
 
 def closed_extrusion(lat: Lattice, base, top, skip=(), surface=True, inside=True):
@@ -691,15 +772,98 @@ BOX_QUADS = {"bottom": (1, 3, 2, 0), "top": (5, 7, 6, 4), "front": (1, 5, 4, 0),
              "back": (3, 7, 6, 2), "left": (2, 6, 4, 0), "right": (3, 7, 5, 1)}
 
 
+#: GenCase draws a solid turned box as two triangular prisms, split by the plane through the
+#: corners 1, 2, 5 and 6 (the diagonal from (xmax, ymin) to (xmin, ymax) of the bottom and top
+#: faces, as for the aligned box: box_inner_wall_cells): the bottom triangles of each, as corner
+#: indices (the top ones are the same + 4). Measured on polygon_turned-box-solid_3d, the
+#: matrix_rotate* probe cases and 70 random turned boxes (exploration, /work/notes/poly2.md).
+BOX_PRISMS = ((0, 1, 2), (1, 3, 2))
+
+
+def _plane_normals(lat, planes, centre):
+    """For each plane (V0, V1, V2) (lattice coordinates), ``(n, n.V1)`` in metres (vertices at
+    ``pointmin + k dp``) with ``n = (V2 - V1) x (V0 - V1)`` turned towards ``centre``: a point
+    ``P`` (metres) is strictly inside when ``n.P - n.V1 > 0``. Of the arithmetic tried, this
+    decides the points lying exactly on a plane as GenCase does (24 of 25 such points)."""
+    out = []
+    cw = lat.pmin + np.asarray(centre, float) * lat.dp
+    for v0, v1, v2 in planes:
+        a0, a1, a2 = (lat.pmin + np.asarray(v, float) * lat.dp for v in (v0, v1, v2))
+        n = np.cross(a2 - a1, a0 - a1)
+        if n @ (cw - a1) < 0:
+            n = -n
+        out.append((n, _dot3(a1, n)))
+    return out
+
+
+def _strictly_inside(lat, cells, normals):
+    pw = lat.pmin + lat.unlinear(cells).astype(np.float64) * lat.dp
+    keep = np.ones(len(cells), bool)
+    for n, d in normals:
+        keep &= _dot3(pw, n) - d > 0
+    return cells[keep]
+
+
+def _prism_planes_inside(lat, kb, kt, bounds=None):
+    """Lattice points strictly inside the five planes of a prism with snapped vertices ``kb``
+    (bottom) and ``kt`` (top), as GenCase fills a solid turned box: its two caps (B0, B1, B2),
+    (T0, T1, T2) and, for each wall from point i to point j, the plane (B_i, B_j, T_i) (which is
+    not one of the wall's two drawn triangles when the snapped wall is not planar), tested as
+    :func:`_plane_normals`. Such a plane can leave the prism's bounding box by a fraction of a
+    cell: the points tested are those of ``bounds`` (lattice coordinates (lo, hi); default the
+    prism's bounding box). For a turned box GenCase tests the bounding box of all its 8 snapped
+    corners: exploration rb14 keeps a point outside its prism's box but inside the whole box's;
+    rb38 and polygon_turned-box-solid_3d_dp0.008 leave out a point on a plane just outside the
+    whole box's."""
+    planes = [(kb[0], kb[1], kb[2]), (kt[0], kt[1], kt[2])]
+    planes += [(kb[i], kb[(i + 1) % 3], kt[i]) for i in range(3)]
+    normals = _plane_normals(lat, planes, np.concatenate([kb, kt]).mean(axis=0))
+    if bounds is None:
+        allk = np.concatenate([kb, kt])
+        bounds = (allk.min(axis=0), allk.max(axis=0))
+    out = [_strictly_inside(lat, lin, normals) for lin in _tri_blocks(lat, bounds[0], bounds[1], 0.0)]
+    return _union(out)
+
+
+def box_solid_turned(lat: Lattice, corners):
+    """A solid box under a rotation, from its 8 transformed ``corners`` (index ``x + 2 y + 4 z``):
+    the two prisms of :data:`BOX_PRISMS`, each
+    - drawn as its surface: the two caps and the two outer walls, each wall as the triangles
+      (B_i, B_j, T_j), (B_i, T_j, T_i) (:func:`triangles`);
+    - and its inner wall (corners 1, 2, 5, 6) in the same way but only the cells strictly
+      between its two cap planes (so the inner wall is drawn with both diagonals, one from
+      each prism, and does not reach past the bottom and top faces);
+    - filled with the points of the box's bounding box (snapped corners) strictly inside its
+      five planes (:func:`_prism_planes_inside`).
+    The same holds in 2-D (the box's y range is then the -1..1 of the case)."""
+    k = snap_vertices(lat, corners)
+    out = []
+    for b in BOX_PRISMS:
+        kb, kt = k[list(b)], k[[i + 4 for i in b]]
+        # the caps as (P1, P2, P0): only the points exactly 0.6 dp from a cap's plane depend on
+        # which vertex comes first (_tri_reach); P1 or P2 first fits all 120 random 3-D
+        # exploration boxes, P0 first misses 2 such points (rb29)
+        outer, inner = [np.roll(kb, -1, axis=0), np.roll(kt, -1, axis=0)], []
+        for i in range(3):
+            j = (i + 1) % 3
+            wall = [np.stack([kb[i], kb[j], kt[j]]), np.stack([kb[i], kt[j], kt[i]])]
+            (inner if {b[i], b[j]} == {1, 2} else outer).extend(wall)
+        out.append(triangles(lat, np.array(outer)))
+        caps = _plane_normals(lat, [(kb[0], kb[1], kb[2]), (kt[0], kt[1], kt[2])],
+                              np.concatenate([kb, kt]).mean(axis=0))
+        out.append(_strictly_inside(lat, triangles(lat, np.array(inner)), caps))
+        out.append(_prism_planes_inside(lat, kb, kt, (k.min(axis=0), k.max(axis=0))))
+    return _union(out)
+
+
 def box_turned(lat: Lattice, corners, faces, solid):
     """A box under a rotation, as GenCase draws it, from its 8 transformed ``corners``:
-    a solid box is the closed solid between its bottom face (corners 0, 1, 3, 2) and its top
-    face (:func:`closed_extrusion`); the faces of a box drawn by faces are each triangulated
-    as a polygon (:func:`fan`, snapped vertices). Probe cases ``matrix_rotate*`` and
-    ``polygon_turned-box-faces_3d`` match; ``polygon_turned-box-solid_3d`` differs by 1-2 points."""
+    a solid box is :func:`box_solid_turned`; the faces of a box drawn by faces are each
+    triangulated as a polygon (:func:`fan`, snapped vertices). Probe cases ``matrix_rotate*``,
+    ``polygon_turned-box-faces_3d`` and ``polygon_turned-box-solid_3d`` match."""
     c = np.asarray(corners, float)
     if solid:
-        return closed_extrusion(lat, c[[0, 1, 3, 2]], c[[4, 5, 7, 6]])
+        return box_solid_turned(lat, c)
     k = snap_vertices(lat, c)
     out = [triangles(lat, fan(k[list(q)], c[list(q)])) for f, q in BOX_QUADS.items() if f in faces]
     return _union(out)
