@@ -858,14 +858,21 @@ def box_solid_turned(lat: Lattice, corners):
 
 def box_turned(lat: Lattice, corners, faces, solid):
     """A box under a rotation, as GenCase draws it, from its 8 transformed ``corners``:
-    a solid box is :func:`box_solid_turned`; the faces of a box drawn by faces are each
-    triangulated as a polygon (:func:`fan`, snapped vertices). Probe cases ``matrix_rotate*``,
-    ``polygon_turned-box-faces_3d`` and ``polygon_turned-box-solid_3d`` match."""
+    a solid box is :func:`box_solid_turned`; each face of a box drawn by faces, ``q`` =
+    :data:`BOX_QUADS` ``[face]``, is the two snapped triangles ``(q1, q2, q3)`` and ``(q1, q3, q0)``
+    (a fixed diagonal q1-q3: an ear-clipping split, whose four ears tie in area on a rectangle,
+    misses GenCase by 2 points on a layered turned box at dp 0.0137, exploration notes of issue
+    17). Probe cases ``matrix_rotate*``, ``matrix_rotate*-layers``, ``polygon_turned-box-faces_3d``
+    and ``polygon_turned-box-solid_3d`` match."""
     c = np.asarray(corners, float)
     if solid:
         return box_solid_turned(lat, c)
     k = snap_vertices(lat, c)
-    out = [triangles(lat, fan(k[list(q)], c[list(q)])) for f, q in BOX_QUADS.items() if f in faces]
+    out = []
+    for f, q in BOX_QUADS.items():
+        if f in faces:
+            kq = k[list(q)]
+            out.append(triangles(lat, np.stack([kq[[1, 2, 3]], kq[[1, 3, 0]]])))
     return _union(out)
 
 

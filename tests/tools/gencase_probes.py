@@ -438,6 +438,7 @@ def fam_matrix():
         p, s = BOX2
         sp = ((0, -1, 0), (0.1, 2, 0.06))
         c2 = (0.05, 0, 0.05)
+        rot30 = '<move x="0.1" y="0" z="0.05" />\n<rotate ang="30" x="0" y="1" z="0" />\n<setmkbound mk="0" />\n'
         cases2 = {
             "move-box": '<move x="0.0123" y="0" z="0.0211" />\n<setmkbound mk="0" />\n' + box("solid", *sp),
             "scale-box": '<scale x="1.5" y="1" z="1.3" />\n<setmkbound mk="0" />\n' + box("all", *sp),
@@ -449,6 +450,11 @@ def fam_matrix():
                             '<setmkbound mk="0" />\n' + box("solid", *sp),
             "rotate-move-order": '<rotate ang="20" x="0" y="1" z="0" />\n<move x="0.05" y="0" z="0.1" />\n'
                                  '<setmkbound mk="0" />\n' + box("solid", *sp),
+            # layers of a turned box: the box grown by v dp on its drawn sides, then turned
+            "rotate30-layers-faces": rot30 + box("bottom | left | right", *sp, layers="0,1,2"),
+            "rotate30-layers-neg": rot30 + box("bottom | left | right", *sp, layers="-1,0"),
+            "rotate30-layers-solid": rot30 + box("solid", *sp, layers="1"),
+            "rotate30-layers-all": rot30 + box("all", *sp, layers="0,1"),
             "matrixreset": '<move x="0.5" y="0" z="0.5" />\n<matrixreset />\n<setmkbound mk="0" />\n'
                            + box("solid", *sp),
             "matrixsave-load": '<move x="0.02" y="0" z="0.01" />\n<matrixsave />\n<move x="0.1" y="0" z="0.1" />\n'
@@ -465,6 +471,9 @@ def fam_matrix():
                              '<setmkbound mk="0" />\n' + box("solid", *sp3),
             "rotatex45-faces": '<move x="0.02" y="0.05" z="0.02" />\n<rotate ang="45" x="1" y="0" z="0" />\n'
                                '<setmkbound mk="0" />\n' + box("all", *sp3),
+            "rotatez30-layers-faces": '<move x="0.05" y="0.02" z="0.03" />\n<rotate ang="30" x="0" y="0" z="1" />\n'
+                                      '<setmkbound mk="0" />\n' + box("bottom | left | right | front | back", *sp3,
+                                                                       layers="0,1"),
             "move-cyl": '<move x="0.0123" y="0.0234" z="0.0111" />\n<setmkbound mk="0" />\n'
                         + cylinder((0.04, 0.04, 0), (0.04, 0.04, 0.08), 0.03),
         }
