@@ -80,6 +80,15 @@ def cell_of(r):
     return np.floor(r + 0.5).astype(np.int64)
 
 
+def face_cell(r):
+    """Index of the lattice plane a box face at lattice coordinate ``r`` falls on: the nearest,
+    halves away from zero (up above ``pointmin``, down below it), as C's ``round``: a box whose
+    upper face is half a dp below ``pointmin`` draws nothing, one 0.45 dp below draws the first
+    plane (probe cases heldout_face-halves-below-pmin_*)."""
+    r = np.clip(np.asarray(r, dtype=np.float64), -_COORD_CLIP, _COORD_CLIP)
+    return (np.sign(r) * np.floor(np.abs(r) + 0.5)).astype(np.int64)
+
+
 def axis_count(span_dp: float) -> int:
     """Number of lattice points along an axis whose extent is ``span_dp = (pmax - pmin) / dp``.
 
@@ -115,8 +124,8 @@ class Lattice:
 
     def cell_range(self, a: float, b: float, axis: int):
         """Inclusive cell index range of the interval ``[a, b]`` on ``axis``, clipped to the domain."""
-        lo = int(cell_of((min(a, b) - self.pmin[axis]) / self.dp))
-        hi = int(cell_of((max(a, b) - self.pmin[axis]) / self.dp))
+        lo = int(face_cell((min(a, b) - self.pmin[axis]) / self.dp))
+        hi = int(face_cell((max(a, b) - self.pmin[axis]) / self.dp))
         return max(lo, 0), min(hi, int(self.n[axis]) - 1)
 
     def linear(self, ijk):

@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from .lattice import EPS, FREE_CONFLICT, Lattice, cell_of, check_count
+from .lattice import EPS, FREE_CONFLICT, Lattice, cell_of, check_count, face_cell
 
 FACES = ("bottom", "top", "left", "right", "front", "back")
 # face -> (axis, side) with side 0 = the lower limit, 1 = the upper limit
@@ -178,8 +178,8 @@ def box_wire(lat: Lattice, pmin, pmax):
 
 
 def _range(lat: Lattice, a: float, b: float, axis: int):
-    lo = int(cell_of((min(a, b) - lat.pmin[axis]) / lat.dp))
-    hi = int(cell_of((max(a, b) - lat.pmin[axis]) / lat.dp))
+    lo = int(face_cell((min(a, b) - lat.pmin[axis]) / lat.dp))
+    hi = int(face_cell((max(a, b) - lat.pmin[axis]) / lat.dp))
     return lo, hi
 
 
@@ -267,9 +267,11 @@ def nearest_point(lat: Lattice, pos):
     return (np.sign(c) * np.floor(np.abs(c) + 0.5)).astype(np.int64)
 
 
-def sphere_lattice(lat: Lattice, center, radius: float, mode="full"):
+def sphere_lattice(lat: Lattice, center, radius: float, mode="full", half=None):
     """GenCase's sphere of ``radius`` about ``center`` in draw mode ``mode`` (``full``, ``face``
-    (also each layer of a layered sphere) or ``solid``): see :data:`SPHERE_REACH`."""
+    (also each layer of a layered sphere) or ``solid``): see :data:`SPHERE_REACH`. ``half``: the
+    half extents (x, y, z) of the box GenCase keeps the points in, about the exact ``center``
+    (see :func:`sphere_box_half`); None keeps them all."""
     span = 2.0 * radius / lat.dp + 5.0
     check_count(span ** lat.dim if span < 1e100 else math.inf, "the sphere")
     k0 = nearest_point(lat, center)
@@ -295,8 +297,26 @@ def sphere_lattice(lat: Lattice, center, radius: float, mode="full"):
     if inner is not None and inner > 0:
         keep &= d2 > inner * inner
     ijk = k0[None, :] + off[keep]
+    if half is not None:
+        c = (np.asarray(center, float) - lat.pmin) / lat.dp
+        h = np.asarray(half, float) / lat.dp
+        lo, hi = np.floor(c - h + 0.5), np.floor(c + h + 0.5)
+        axes = (0, 2) if lat.dim == 2 else (0, 1, 2)
+        for a in axes:
+            ijk = ijk[(ijk[:, a] >= lo[a]) & (ijk[:, a] <= hi[a])]
     ijk = ijk[lat.inside(ijk)]
     return np.unique(lat.linear(ijk))
+
+
+def sphere_box_half(matrix, radius: float, dp: float):
+    """The half extents of the box GenCase keeps a sphere's points in: the sphere's own box
+    (centre +- radius) carried by the linear part of the draw matrix, plus one dp on each axis.
+    It cuts the sphere's caps only under a <scale> below 1 (measured on exploration cases with
+    z scales 0.3 to 0.75 and radii 4.37 and 6.1 dp: a cap survives up to floor(s r / dp + 1.5)
+    dp from the centre, the offset's fitting interval [1.47, 1.56); probe cases
+    heldout_scaled-sphere_*)."""
+    m = np.abs(np.asarray(matrix, float)[:3, :3])
+    return radius * m.sum(axis=1) + dp
 
 
 #: GenCase's cylinders, measured on the ``cyl`` probe cases and on oblique, off-lattice exploration

@@ -808,9 +808,393 @@ def fam_default():
             '<runlist name="shapes" />', dim=2, dp=dp, drawmode=None, lists=lists)
 
 
+# -- held-out cases: whole cases of the kind users write (issue 17's "further held-out cases") --
+
+def _hcase(geometry, *, dp, pmin, pmax, consts=None, mkconfig='<mkconfig boundcount="240" fluidcount="9" />',
+           predefinition="", pointref=True, extra_casedef="", special=""):
+    """A user-style case: the geometry text (lists and the main list) as written, the definition
+    with ``pointmin`` / ``pointmax`` given as XML text, optional motion / floatings / initials
+    (``extra_casedef``) and ``<special>`` (flexstrucs)."""
+    pre = f"<predefinition>\n{textwrap.indent(predefinition, '    ')}\n</predefinition>\n" if predefinition else ""
+    pref = "\n    <pointref x=\"0\" y=\"0\" z=\"0\" />" if pointref else ""
+    geom = (f"{pre}<definition dp=\"{dp}\">{pref}\n    <pointmin {pmin} />\n    <pointmax {pmax} />\n</definition>\n"
+            f"<commands>\n{textwrap.indent(geometry.strip(), '    ')}\n</commands>")
+    casedef = (f"{consts or _hconsts()}\n{mkconfig}\n<geometry>\n{textwrap.indent(geom, '    ')}\n</geometry>"
+               + (f"\n{extra_casedef.strip()}" if extra_casedef else ""))
+    spec = f"\n        <special>\n{textwrap.indent(special.strip(), '            ')}\n        </special>" if special else ""
+    return f"""<?xml version="1.0" encoding="UTF-8" ?>
+<case>
+    <casedef>
+{textwrap.indent(casedef, '        ')}
+    </casedef>
+    <execution>{spec}
+        <parameters>
+            <parameter key="StepAlgorithm" value="2" />
+            <parameter key="Kernel" value="2" />
+            <parameter key="ViscoTreatment" value="1" />
+            <parameter key="Visco" value="0.01" />
+            <parameter key="TimeMax" value="1" />
+            <parameter key="TimeOut" value="0.01" />
+        </parameters>
+    </execution>
+</case>
+"""
+
+
+def _hconsts(coefh="1.0", rhopgradient=None, hswl=None, speedsystem=None, rhop0="1000", hdp=None, coefsound="20",
+             speedsound=None, gamma="7"):
+    lines = ['<gravity x="0" y="0" z="-9.81" />', f'<rhop0 value="{rhop0}" />']
+    if rhopgradient is not None:
+        lines.append(f'<rhopgradient value="{rhopgradient}" />')
+    lines.append(f'<hswl value="{hswl}" auto="false" />' if hswl is not None else '<hswl value="0" auto="true" />')
+    lines.append(f'<gamma value="{gamma}" />')
+    lines.append(f'<speedsystem value="{speedsystem}" auto="false" />' if speedsystem is not None
+                 else '<speedsystem value="0" auto="true" />')
+    lines.append(f'<coefsound value="{coefsound}" />')
+    lines.append(f'<speedsound value="{speedsound}" auto="false" />' if speedsound is not None
+                 else '<speedsound value="0" auto="true" />')
+    lines.append(f'<hdp value="{hdp}" />' if hdp is not None else f'<coefh value="{coefh}" />')
+    lines.append('<cflnumber value="0.2" />')
+    return "<constantsdef>\n" + "\n".join("    " + ln for ln in lines) + "\n</constantsdef>"
+
+
+def _hbox(fill, p, s=None, e=None, layers=None):
+    """A <drawbox> as users write it: ``size`` or ``endpoint``; coordinates as text or numbers."""
+    def t(v):
+        return v if isinstance(v, str) else num(v)
+    lay = f'\n    <layers vdp="{layers}" />' if layers is not None else ""
+    tag, q = ("size", s) if s is not None else ("endpoint", e)
+    return (f"<drawbox>\n    <boxfill>{fill}</boxfill>\n"
+            f'    <point x="{t(p[0])}" y="{t(p[1])}" z="{t(p[2])}" />\n'
+            f'    <{tag} x="{t(q[0])}" y="{t(q[1])}" z="{t(q[2])}" />{lay}\n</drawbox>')
+
+
+def _main(body, drawmode="full"):
+    dm = f'<setdrawmode mode="{drawmode}" />\n' if drawmode else ""
+    return f"<mainlist>\n{textwrap.indent(dm + body.strip(), '    ')}\n</mainlist>"
+
+
+def _motion(ref, mv):
+    return (f'<motion>\n    <objreal ref="{ref}">\n        <begin mov="1" start="0" />\n'
+            f"{textwrap.indent(mv.strip(), '        ')}\n    </objreal>\n</motion>")
+
+
+FLEX_BODY = """<flexstrucs>
+    <flexstrucbody mkbound="{mkb}" mkclamp="{mkc}">
+        <density value="1000" />
+        <youngmod value="1.4e6" />
+        <poissratio value="0.4" />
+        <constitmodel value="{cm}" />
+        <hgfactor value="0.1" />
+    </flexstrucbody>
+</flexstrucs>"""
+
+
+def fam_heldout():
+    """Whole cases of the kinds users write (the issue's held-out test), each at one dp: tanks with
+    layered walls, pools with obstacles, wave tanks with beaches, wavemakers, sloshing, dam breaks,
+    fills inside drawn containers, moved / rotated / scaled shapes, domains off the lattice,
+    several mk blocks, constants in their auto / given forms, initials, floatings, flexstrucs."""
+    P2 = 'x="{0}" y="0" z="{1}"'
+    cases = []
+
+    def add(v, dim, dp, xml):
+        cases.append((name_of("heldout", v, dim, dp), dim, dp, xml))
+
+    # 1 2-D tank with layered walls, fluid column, endpoint style
+    dp = 0.01
+    add("tank-layers", 2, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, -1, 0), e=(0.3, 1, 0.25)) + "\n"
+        '<setmkbound mk="0" />\n' + _hbox("bottom | left | right", (0, -1, 0), e=(0.8, 1, 0.5), layers="0,1,2")),
+        dp=dp, pmin=P2.format(-0.1, -0.1), pmax=P2.format(0.9, 0.6)))
+    # 2 3-D tank with two layers, dp 0.0137
+    dp = 0.0137
+    add("tank-layers", 3, dp, _hcase(_main(
+        '<setmkbound mk="0" />\n' + _hbox("bottom | left | right | front | back", (0, 0, 0), s=(0.3, 0.2, 0.2),
+                                           layers="0,1") + "\n"
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, 0, 0), s=(0.12, 0.2, 0.1))),
+        dp=dp, pmin='x="-0.05" y="-0.05" z="-0.05"', pmax='x="0.35" y="0.25" z="0.3"', consts=_hconsts("0.866025")))
+    # 3 3-D pool with a cylinder and a sphere standing in the water
+    dp = 0.02
+    add("pool-cyl-sphere", 3, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, 0, 0), s=(0.6, 0.4, 0.2)) + "\n"
+        '<setmkbound mk="0" />\n' + _hbox("bottom | left | right | front | back", (0, 0, 0), s=(0.6, 0.4, 0.3)) + "\n"
+        '<setmkbound mk="1" />\n<drawcylinder radius="0.05">\n    <point x="0.2" y="0.2" z="0" />\n'
+        '    <point x="0.2" y="0.2" z="0.25" />\n</drawcylinder>\n'
+        '<setmkbound mk="2" />\n<drawsphere radius="0.06">\n    <point x="0.42" y="0.17" z="0.1" />\n</drawsphere>'),
+        dp=dp, pmin='x="-0.1" y="-0.1" z="-0.1"', pmax='x="0.7" y="0.5" z="0.4"', consts=_hconsts("1.2")))
+    # 4 2-D flag behind a cylinder (Turek-Hron like), the plate a flexible structure clamped to it
+    dp = 0.008
+    add("flag-cylinder", 2, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, -1, 0), s=(0.8, 2, 0.41)) + "\n"
+        '<setmkbound mk="0" />\n' + _hbox("top | bottom", (-0.05, -1, 0), s=(0.9, 2, 0.41), layers="0,1,2") + "\n"
+        '<setmkbound mk="1" />\n<drawcylinder radius="0.05">\n    <point x="0.2" y="-1" z="0.2" />\n'
+        '    <point x="0.2" y="1" z="0.2" />\n</drawcylinder>\n'
+        '<setmkbound mk="2" />\n' + _hbox("solid", (0.24, -1, 0.19), s=(0.35, 2, 0.02))),
+        dp=dp, pmin=P2.format(-0.1, -0.05), pmax=P2.format(0.9, 0.46),
+        extra_casedef=_motion(2, '<mvnull id="1" />'), special=FLEX_BODY.format(mkb=2, mkc=1, cm=1)))
+    # 5 3-D bars in a box (several mk blocks)
+    dp = 0.0137
+    bars = "".join(f'<setmkbound mk="{k + 1}" />\n' + _hbox("solid", (0.05 + 0.07 * k, 0.04, 0), s=(0.03, 0.12, 0.15))
+                   + "\n" for k in range(3))
+    add("bars-box", 3, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, 0, 0), s=(0.25, 0.2, 0.1)) + "\n" + bars
+        + '<setmkbound mk="0" />\n' + _hbox("all", (0, 0, 0), s=(0.25, 0.2, 0.2))),
+        dp=dp, pmin='x="-0.02" y="-0.02" z="-0.02"', pmax='x="0.27" y="0.22" z="0.22"', consts=_hconsts("0.866025")))
+    # 6 2-D wave tank with a drawbeach
+    dp = 0.01
+    add("wavetank-beach", 2, dp, _hcase(_main(
+        '<setmkbound mk="0" />\n<drawbeach>\n    <point x="0" y="-1" z="0.3" />\n    <point x="0" y="-1" z="0" />\n'
+        '    <point x="1.2" y="-1" z="0" />\n    <point x="2" y="-1" z="0.25" />\n    <point x="2" y="-1" z="0.4" />\n'
+        '</drawbeach>\n<setmkfluid mk="0" />\n<fillbox x="0.5" y="0" z="0.1">\n    <modefill>void</modefill>\n'
+        '    <point x="0.01" y="-1" z="0.005" />\n    <size x="1.98" y="2" z="0.2" />\n</fillbox>'),
+        dp=dp, pmin=P2.format(-0.05, -0.05), pmax=P2.format(2.05, 0.45)))
+    # 7 3-D wave tank with a drawprism slope
+    dp = 0.02
+    add("wavetank-prism", 3, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, 0, 0), s=(1.0, 0.2, 0.12)) + "\n"
+        '<setmkbound mk="0" />\n' + _hbox("bottom | left | right | front | back", (0, 0, 0), s=(1.0, 0.2, 0.25)) + "\n"
+        '<drawprism>\n    <point x="0.5" y="0" z="0" />\n    <point x="1" y="0" z="0" />\n    <point x="1" y="0" z="0.2" />\n'
+        '    <point x="0.5" y="0.2" z="0" />\n    <point x="1" y="0.2" z="0" />\n    <point x="1" y="0.2" z="0.2" />\n'
+        '</drawprism>'),
+        dp=dp, pmin='x="-0.05" y="-0.05" z="-0.05"', pmax='x="1.05" y="0.25" z="0.3"', consts=_hconsts("0.866025")))
+    # 8 2-D wave tank with a drawpolygon slope, dp 0.0137
+    dp = 0.0137
+    add("wavetank-polygon", 2, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, -1, 0), s=(1.0, 2, 0.15)) + "\n"
+        '<setmkbound mk="0" />\n' + _hbox("bottom | left", (0, -1, 0), s=(1.2, 2, 0.3), layers="0,1") + "\n"
+        '<drawpolygon>\n    <point x="0.6" y="0" z="0" />\n    <point x="1.2" y="0" z="0" />\n'
+        '    <point x="1.2" y="0" z="0.25" />\n</drawpolygon>'),
+        dp=dp, pmin=P2.format(-0.05, -0.05), pmax=P2.format(1.25, 0.35)))
+    # 9 2-D piston wavemaker (moving mk 10)
+    dp = 0.01
+    add("piston", 2, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0.05, -1, 0), s=(1.5, 2, 0.2)) + "\n"
+        '<setmkbound mk="0" />\n' + _hbox("bottom | right", (0, -1, 0), s=(1.6, 2, 0.35)) + "\n"
+        '<setmkbound mk="10" />\n' + _hbox("solid", (0.02, -1, 0.01), s=(0.02, 2, 0.33))),
+        dp=dp, pmin=P2.format(-0.2, -0.05), pmax=P2.format(1.65, 0.4),
+        mkconfig='<mkconfig boundcount="240" fluidcount="9" />',
+        extra_casedef=_motion(10, '<mvrectsinu id="1" duration="10">\n    <freq x="1" y="0" z="0" />\n'
+                                  '    <ampl x="0.05" y="0" z="0" />\n    <phase x="0" y="0" z="0" />\n</mvrectsinu>')))
+    # 10 2-D sloshing tank (the whole tank rotates)
+    dp = 0.008
+    add("sloshing", 2, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, -1, 0), s=(0.6, 2, 0.093)) + "\n"
+        '<setmkbound mk="0" />\n' + _hbox("all", (0, -1, 0), s=(0.6, 2, 0.3), layers="0,1")),
+        dp=dp, pmin=P2.format(-0.05, -0.05), pmax=P2.format(0.65, 0.35),
+        extra_casedef=_motion(0, '<mvrotsinu id="1" duration="10" anglesunits="degrees">\n'
+                                 '    <axisp1 x="0.3" y="-1" z="0.15" />\n    <axisp2 x="0.3" y="1" z="0.15" />\n'
+                                 '    <freq v="0.6" />\n    <ampl v="4" />\n    <phase v="0" />\n</mvrotsinu>')))
+    # 11 3-D dam break with an obstacle
+    dp = 0.02
+    add("dambreak-obstacle", 3, dp, _hcase(_main(
+        '<setmkbound mk="0" />\n' + _hbox("bottom | left | right | front | back", (0, 0, 0), s=(1.6, 0.67, 0.4)) + "\n"
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0.0, 0, 0), s=(0.4, 0.67, 0.3)) + "\n"
+        '<setmkbound mk="1" />\n' + _hbox("solid", (0.9, 0.24, 0), s=(0.12, 0.12, 0.45))),
+        dp=dp, pmin='x="-0.05" y="-0.05" z="-0.05"', pmax='x="1.65" y="0.72" z="0.6"', consts=_hconsts("1.0")))
+    # 12 2-D fillbox of fluid inside a drawn container with an inner wall
+    dp = 0.01
+    add("fillbox-container", 2, dp, _hcase(_main(
+        '<setmkbound mk="0" />\n' + _hbox("bottom | left | right", (0, -1, 0), s=(0.5, 2, 0.4)) + "\n"
+        + _hbox("solid", (0.25, -1, 0), s=(0.02, 2, 0.15)) + "\n"
+        '<setmkfluid mk="1" />\n<fillbox x="0.1" y="0" z="0.05">\n    <modefill>void</modefill>\n'
+        '    <point x="0" y="-1" z="0" />\n    <size x="0.5" y="2" z="0.2" />\n</fillbox>'),
+        dp=dp, pmin=P2.format(-0.05, -0.05), pmax=P2.format(0.55, 0.45)))
+    # 13 3-D fillpoint inside a drawn cylinder (a can)
+    dp = 0.0137
+    add("fillpoint-can", 3, dp, _hcase(_main(
+        '<setmkbound mk="0" />\n<drawcylinder radius="0.08" mask="2">\n    <point x="0.1" y="0.1" z="0" />\n'
+        '    <point x="0.1" y="0.1" z="0.15" />\n</drawcylinder>\n'
+        '<setmkfluid mk="0" />\n<fillpoint x="0.1" y="0.1" z="0.05">\n    <modefill>void</modefill>\n</fillpoint>'),
+        dp=dp, pmin='x="0" y="0" z="-0.02"', pmax='x="0.2" y="0.2" z="0.2"', consts=_hconsts("0.866025")))
+    # 14 2-D shapes under move / rotate / scale (the matrix), with matrixreset
+    dp = 0.01
+    add("matrix-shapes", 2, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, -1, 0), s=(0.2, 2, 0.1)) + "\n"
+        '<setmkbound mk="1" />\n<move x="0.3" y="0" z="0.05" />\n' + _hbox("solid", (0, -1, 0), s=(0.1, 2, 0.05)) + "\n"
+        '<scale x="1.5" y="1" z="2" />\n<drawsphere radius="0.03">\n    <point x="0.05" y="0" z="0.08" />\n</drawsphere>\n'
+        '<matrixreset />\n<setmkbound mk="2" />\n<rotate ang="90" x="0" y="1" z="0" />\n'
+        + _hbox("solid", (0.3, -1, 0.05), s=(0.1, 2, 0.02)) + "\n<matrixreset />\n"
+        '<setmkbound mk="0" />\n' + _hbox("bottom | left | right", (0, -1, 0), s=(0.6, 2, 0.4))),
+        dp=dp, pmin=P2.format(-0.05, -0.05), pmax=P2.format(0.65, 0.45)))
+    # 15-18 negative coordinates: pointmin below zero, boxes whose faces sit half a dp
+    # below / above lattice points (the cylinder helper's suspicion about halves below zero)
+    for dp, v in ((0.01, "negative-halves"), (0.008, "negative-halves"), (0.0137, "negative-halves")):
+        h = dp / 2
+        add(v, 2, dp, _hcase(_main(
+            '<setmkfluid mk="0" />\n' + _hbox("solid", (-0.3 + 3 * dp + h, -1, -0.2 + 3 * dp + h), s=(0.1, 2, 0.1)) + "\n"
+            '<setmkbound mk="0" />\n' + _hbox("solid", (-0.3 - h, -1, -0.2 - h), s=(0.05, 2, 0.03)) + "\n"
+            '<setmkbound mk="1" />\n' + _hbox("solid", (-0.3 + 20 * dp - h, -1, -0.2 + 20 * dp - h), e=(-0.3 + 25 * dp + h, 1, -0.2 + 24 * dp + h)) + "\n"
+            '<setmkbound mk="2" />\n' + _hbox("left | bottom", (-0.3 - 1.5 * dp, -1, -0.2 - 1.5 * dp), s=(0.2, 2, 0.15))),
+            dp=num(dp), pmin=P2.format(-0.3, -0.2), pmax=P2.format(0.1, 0.2)))
+    dp = 0.01
+    add("negative-halves", 3, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (-0.15, -0.15, -0.15), s=(0.06, 0.06, 0.06)) + "\n"
+        '<setmkbound mk="0" />\n' + _hbox("solid", (-0.205, -0.205, -0.205), s=(0.03, 0.03, 0.03)) + "\n"
+        '<setmkbound mk="1" />\n' + _hbox("solid", (-0.085, -0.095, -0.105), e=(-0.045, -0.055, -0.065))),
+        dp=dp, pmin='x="-0.2" y="-0.2" z="-0.2"', pmax='x="0" y="0" z="0"', consts=_hconsts("0.866025")))
+    # 19 pointmax not a multiple of dp, shapes running past it, pointmin off zero
+    dp = 0.0137
+    add("pmax-off", 2, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0.013, -1, 0.013), s=(0.25, 2, 0.2)) + "\n"
+        '<setmkbound mk="0" />\n' + _hbox("bottom | left | right", (0, -1, 0), s=(0.4173, 2, 0.3)) + "\n"
+        '<setmkbound mk="1" />\n' + _hbox("solid", (0.35, -1, 0.2), s=(0.3, 2, 0.3))),
+        dp=dp, pmin=P2.format(-0.0231, -0.0172), pmax=P2.format(0.4173, 0.3111)))
+    # 20 small dp 0.0033: a 2-D column against a wall
+    dp = 0.0033
+    add("small-dp", 2, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, -1, 0), s=(0.1, 2, 0.12)) + "\n"
+        '<setmkbound mk="0" />\n' + _hbox("bottom | left | right", (0, -1, 0), s=(0.3, 2, 0.2), layers="0,1")),
+        dp=dp, pmin=P2.format(-0.01, -0.01), pmax=P2.format(0.31, 0.21)))
+    # 21 several mk blocks drawn out of order (block order), fluid in two mk
+    dp = 0.01
+    add("mk-order", 2, dp, _hcase(_main(
+        '<setmkbound mk="5" />\n' + _hbox("solid", (0.3, -1, 0), s=(0.05, 2, 0.05)) + "\n"
+        '<setmkfluid mk="2" />\n' + _hbox("solid", (0.0, -1, 0.0), s=(0.1, 2, 0.1)) + "\n"
+        '<setmkbound mk="1" />\n' + _hbox("solid", (0.2, -1, 0), s=(0.05, 2, 0.08)) + "\n"
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0.11, -1, 0.0), s=(0.07, 2, 0.1)) + "\n"
+        '<setmkbound mk="0" />\n' + _hbox("bottom | left | right", (0, -1, 0), s=(0.5, 2, 0.3))),
+        dp=dp, pmin=P2.format(-0.05, -0.05), pmax=P2.format(0.55, 0.35)))
+    # 22-23 rhopgradient 3 and 2, hswl / speedsystem given or auto, coefsound, hdp
+    dp = 0.01
+    tank = ('<setmkfluid mk="0" />\n' + _hbox("solid", (0, -1, 0), s=(0.2, 2, 0.15)) + "\n"
+            + _hbox("solid", (0.3, -1, 0), s=(0.1, 2, 0.05)) + "\n"
+            '<setmkbound mk="0" />\n' + _hbox("bottom | left | right", (0, -1, 0), s=(0.5, 2, 0.3)))
+    add("rhopgradient3", 2, dp, _hcase(_main(tank), dp=dp, pmin=P2.format(-0.05, -0.05), pmax=P2.format(0.55, 0.35),
+                                       consts=_hconsts(rhopgradient=3, coefsound="15", hdp="1.3")))
+    add("rhopgradient2-given", 2, dp, _hcase(_main(tank), dp=dp, pmin=P2.format(-0.05, -0.05),
+                                             pmax=P2.format(0.55, 0.35),
+                                             consts=_hconsts(rhopgradient=2, hswl="0.2", speedsystem="2.5",
+                                                             rhop0="997", gamma="7.2")))
+    # 24 initials: a velocity of the fluid
+    add("initials", 2, dp, _hcase(_main(tank), dp=dp, pmin=P2.format(-0.05, -0.05), pmax=P2.format(0.55, 0.35),
+                                  extra_casedef='<initials>\n    <velocity mkfluid="0" x="0.5" y="0" z="0" />\n'
+                                                '</initials>'))
+    # 25 3-D flexible plate clamped to the floor in a tank
+    dp = 0.02
+    add("flexstruc-plate", 3, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, 0, 0), s=(0.3, 0.3, 0.25)) + "\n"
+        '<setmkbound mk="0" />\n' + _hbox("bottom | left | right | front | back", (0, 0, 0), s=(0.8, 0.3, 0.4), layers="0,1") + "\n"
+        '<setmkbound mk="1" />\n' + _hbox("solid", (0.5, 0.05, -0.04), s=(0.04, 0.2, 0.04)) + "\n"
+        '<setmkbound mk="2" />\n' + _hbox("solid", (0.5, 0.05, 0.0), s=(0.04, 0.2, 0.2))),
+        dp=dp, pmin='x="-0.06" y="-0.06" z="-0.06"', pmax='x="0.86" y="0.36" z="0.5"', consts=_hconsts("0.866025"),
+        extra_casedef=_motion(2, '<mvnull id="1" />'), special=FLEX_BODY.format(mkb=2, mkc=1, cm=3)))
+    # 26 named lists, runlist, newvar expressions, no setdrawmode (default mode)
+    dp = 0.01
+    lists = ('<list name="walls">\n    <setmkbound mk="0" />\n    <drawbox>\n        <boxfill>bottom | left | right</boxfill>\n'
+             '        <point x="0" y="-1" z="0" />\n        <size x="#L" y="2" z="#HT" />\n    </drawbox>\n</list>\n'
+             '<list name="water">\n    <setmkfluid mk="0" />\n    <drawbox>\n        <boxfill>solid</boxfill>\n'
+             '        <point x="#Dp" y="-1" z="#Dp" />\n        <size x="#L/3" y="2" z="#HT*0.6" />\n    </drawbox>\n</list>\n')
+    add("lists-newvar-default", 2, dp, _hcase(
+        lists + '<mainlist>\n    <newvar L="0.45" HT="0.25" />\n    <runlist name="water" />\n    <runlist name="walls" />\n'
+        '    <newvar L2="#L/2" />\n    <setmkbound mk="1" />\n    <move x="#L+L2" y="0" z="0" />\n    <runlist name="walls" />\n'
+        '</mainlist>', dp=dp, pmin=P2.format(-0.05, -0.05), pmax=P2.format(0.75, 0.35), pointref=False))
+    # 27 a floating box in a tank
+    dp = 0.01
+    add("floating-box", 2, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, -1, 0), s=(0.6, 2, 0.2)) + "\n"
+        '<setmkbound mk="0" />\n' + _hbox("bottom | left | right", (0, -1, 0), s=(0.6, 2, 0.4)) + "\n"
+        '<setmkbound mk="5" />\n' + _hbox("solid", (0.25, -1, 0.17), s=(0.1, 2, 0.06))),
+        dp=dp, pmin=P2.format(-0.05, -0.05), pmax=P2.format(0.65, 0.45),
+        extra_casedef='<floatings>\n    <floating mkbound="5" rhopbody="500" />\n</floatings>'))
+    # 28 3-D tank of ~20,000 particles with a pipe (masked cylinder)
+    dp = 0.015
+    add("big-pipe", 3, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, 0, 0), s=(0.45, 0.3, 0.1)) + "\n"
+        '<setmkbound mk="0" />\n' + _hbox("bottom | left | right | front | back", (0, 0, 0), s=(0.45, 0.3, 0.2)) + "\n"
+        '<setmkbound mk="3" />\n<drawcylinder radius="0.06" mask="1">\n    <point x="0" y="0.15" z="0.14" />\n'
+        '    <point x="0.45" y="0.15" z="0.14" />\n</drawcylinder>'),
+        dp=dp, pmin='x="-0.03" y="-0.03" z="-0.03"', pmax='x="0.48" y="0.33" z="0.25"', consts=_hconsts("0.866025")))
+    # 29 a falling drop (a fluid sphere in 2-D) over a shallow layer
+    dp = 0.008
+    add("drop", 2, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, -1, 0), s=(0.4, 2, 0.05)) + "\n"
+        '<setmkfluid mk="1" />\n<drawsphere radius="0.04">\n    <point x="0.2" y="0" z="0.2" />\n</drawsphere>\n'
+        '<setmkbound mk="0" />\n' + _hbox("bottom | left | right", (0, -1, 0), s=(0.4, 2, 0.3), layers="0,1,2")),
+        dp=dp, pmin=P2.format(-0.05, -0.05), pmax=P2.format(0.45, 0.35)))
+    # 30 2-D dam break with a layered obstacle box and face mode drawing
+    dp = 0.0137
+    add("dambreak-layered-obstacle", 2, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, -1, 0), e=(0.3, 1, 0.3)) + "\n"
+        '<setmkbound mk="1" />\n' + _hbox("all", (0.6, -1, 0), e=(0.7, 1, 0.1), layers="0,1") + "\n"
+        '<setmkbound mk="0" />\n' + _hbox("bottom | left | right", (0, -1, 0), e=(1.0, 1, 0.5), layers="0,-1")),
+        dp=dp, pmin=P2.format(-0.05, -0.05), pmax=P2.format(1.05, 0.55)))
+    # 31 2-D wave tank: piston + drawbeach + fillbox, mk-numbered motion, speedsystem given
+    dp = 0.008
+    add("piston-beach", 2, dp, _hcase(_main(
+        '<setmkbound mk="0" />\n<drawbeach>\n    <point x="0" y="-1" z="0.25" />\n    <point x="0" y="-1" z="0" />\n'
+        '    <point x="0.7" y="-1" z="0" />\n    <point x="1.2" y="-1" z="0.2" />\n    <point x="1.2" y="-1" z="0.3" />\n'
+        '</drawbeach>\n<setmkbound mk="1" />\n' + _hbox("solid", (0.05, -1, 0.01), s=(0.016, 2, 0.24)) + "\n"
+        '<setmkfluid mk="0" />\n<fillbox x="0.4" y="0" z="0.05">\n    <modefill>void</modefill>\n'
+        '    <point x="0.07" y="-1" z="0.004" />\n    <size x="1.1" y="2" z="0.12" />\n</fillbox>'),
+        dp=dp, pmin=P2.format(-0.05, -0.05), pmax=P2.format(1.25, 0.35),
+        consts=_hconsts(speedsystem="1.5"),
+        extra_casedef=_motion(1, '<mvrectsinu id="1" duration="10">\n    <freq x="1.2" y="0" z="0" />\n'
+                                 '    <ampl x="0.03" y="0" z="0" />\n    <phase x="0" y="0" z="0" />\n</mvrectsinu>')))
+    # 32 3-D sphere scaled into an ellipsoid, a rotated cylinder in a box
+    dp = 0.0137
+    add("matrix-3d", 3, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, 0, 0), s=(0.2, 0.2, 0.06)) + "\n"
+        '<setmkbound mk="1" />\n<move x="0.1" y="0.1" z="0.12" />\n<scale x="1.5" y="1" z="0.8" />\n'
+        '<drawsphere radius="0.04">\n    <point x="0" y="0" z="0" />\n</drawsphere>\n<matrixreset />\n'
+        '<setmkbound mk="2" />\n<move x="0.05" y="0.05" z="0.15" />\n<rotate ang="30" x="0" y="0" z="1" />\n'
+        '<drawcylinder radius="0.02">\n    <point x="0" y="0" z="0" />\n    <point x="0.1" y="0" z="0" />\n</drawcylinder>\n'
+        '<matrixreset />\n<setmkbound mk="0" />\n' + _hbox("bottom | left | right | front | back", (0, 0, 0), s=(0.2, 0.2, 0.22))),
+        dp=dp, pmin='x="-0.02" y="-0.02" z="-0.02"', pmax='x="0.22" y="0.22" z="0.24"', consts=_hconsts("0.866025")))
+    # 33 3-D sloshing tank with a baffle, rotating motion about y, dp 0.008
+    dp = 0.008
+    add("sloshing-baffle", 3, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, 0, 0), s=(0.2, 0.05, 0.06)) + "\n"
+        '<setmkbound mk="0" />\n' + _hbox("all", (0, 0, 0), s=(0.2, 0.05, 0.12)) + "\n"
+        + _hbox("solid", (0.096, 0, 0), s=(0.008, 0.05, 0.04))),
+        dp=dp, pmin='x="-0.01" y="-0.01" z="-0.01"', pmax='x="0.21" y="0.06" z="0.13"', consts=_hconsts("0.866025"),
+        extra_casedef=_motion(0, '<mvrotsinu id="1" duration="10" anglesunits="degrees">\n'
+                                 '    <axisp1 x="0.1" y="0" z="0.06" />\n    <axisp2 x="0.1" y="1" z="0.06" />\n'
+                                 '    <freq v="1" />\n    <ampl v="5" />\n    <phase v="0" />\n</mvrotsinu>')))
+    # 34 2-D flexible flap clamped on a floor, dp 0.0033 region-limited
+    dp = 0.005
+    add("flexstruc-flap", 2, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, -1, 0), s=(0.1, 2, 0.14)) + "\n"
+        '<setmkbound mk="0" />\n' + _hbox("bottom | left | right", (0, -1, 0), s=(0.4, 2, 0.2), layers="0,1,2") + "\n"
+        '<setmkbound mk="1" />\n' + _hbox("solid", (0.2, -1, -0.015), s=(0.01, 2, 0.015)) + "\n"
+        '<setmkbound mk="2" />\n' + _hbox("solid", (0.2, -1, 0.0), s=(0.01, 2, 0.08))),
+        dp=dp, pmin=P2.format(-0.02, -0.02), pmax=P2.format(0.42, 0.25),
+        extra_casedef=_motion(2, '<mvnull id="1" />'), special=FLEX_BODY.format(mkb=2, mkc=1, cm=1)))
+    # 35-36 spheres under a non-uniform scale (the centre moves, the radius stays)
+    for dp in (0.01, 0.008):
+        add("scaled-sphere", 3, dp, _hcase(_main(
+            '<setmkfluid mk="0" />\n' + _hbox("solid", (0, 0, 0), s=(0.2, 0.2, 0.05)) + "\n"
+            '<setmkbound mk="1" />\n<move x="0.02" y="0.01" z="0.03" />\n<scale x="2" y="1.3" z="0.5" />\n'
+            '<drawsphere radius="0.0437">\n    <point x="0.04" y="0.07" z="0.2" />\n</drawsphere>\n'
+            '<setdrawmode mode="face" />\n<drawsphere radius="0.031">\n    <point x="0.06" y="0.1" z="0.08" />\n'
+            '</drawsphere>\n<matrixreset />\n<setdrawmode mode="full" />\n'
+            '<setmkbound mk="0" />\n' + _hbox("bottom | left | right | front | back", (0, 0, 0), s=(0.2, 0.2, 0.2))),
+            dp=dp, pmin='x="-0.02" y="-0.02" z="-0.02"', pmax='x="0.22" y="0.22" z="0.22"', consts=_hconsts("0.866025")))
+    # 37 a circle under a scale below 1 about an off-lattice centre, layered, dp 0.0137
+    dp = 0.0137
+    add("scaled-circle", 2, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, -1, 0), s=(0.3, 2, 0.08)) + "\n"
+        '<setmkbound mk="1" />\n<scale x="0.6" y="1" z="0.45" />\n<drawsphere radius="0.0611">\n'
+        '    <point x="0.2533" y="0" z="0.3717" />\n</drawsphere>\n<scale x="1.2" y="1" z="0.7" />\n'
+        '<setmkbound mk="2" />\n<drawsphere radius="0.05">\n    <point x="0.5" y="0" z="0.3" />\n    <layers vdp="0,1" />\n'
+        '</drawsphere>\n<matrixreset />\n<setmkbound mk="0" />\n' + _hbox("bottom | left | right", (0, -1, 0), s=(0.5, 2, 0.3))),
+        dp=dp, pmin=P2.format(-0.03, -0.03), pmax=P2.format(0.53, 0.33)))
+    # 38-39 box faces half a dp (exactly, binary dp) below pointmin: halves away from zero there
+    for dp in (0.125, 0.0625):
+        body = '<setmkfluid mk="0" />\n' + _hbox("solid", (0.5, -1, 0.5), e=(0.8, 1, 0.8)) + "\n"
+        for k, (t, fill) in enumerate(((-0.4, "solid"), (-0.45, "solid"), (-0.5, "solid"), (0.0, "solid"),
+                                       (-0.5, "right | top"), (-0.45, "right | bottom"))):
+            z0 = -0.75 + 0.25 * k
+            body += f'<setmkbound mk="{k}" />\n' + _hbox(fill, (-1 - 3 * dp, -1, z0), e=(-1 + t * dp, 1, z0 + 0.125)) + "\n"
+        for k, t in enumerate((-0.5, -0.45, 0.5)):
+            body += f'<setmkbound mk="{k + 6}" />\n' + _hbox("left | top", (-1 + t * dp, -1, 0.25 * k - 0.5), s=(0.25, 2, 0.2)) + "\n"
+        add("face-halves-below-pmin", 2, dp, _hcase(_main(body), dp=num(dp), pmin=P2.format(-1, -1), pmax=P2.format(1, 1)))
+    yield from cases
+
+
 FAMILIES = (fam_default, fam_box, fam_boxoff, fam_layers, fam_sphere, fam_cylinder, fam_fill, fam_matrix, fam_drawmode,
             fam_redraw, fam_mk, fam_newvar, fam_shapeonly, fam_polygon, fam_state, fam_constants, fam_free,
-            fam_refused, fam_cmds)
+            fam_refused, fam_cmds, fam_heldout)
 
 
 def all_cases():
