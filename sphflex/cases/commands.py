@@ -324,7 +324,10 @@ class Drawer:
         self.drawn.append((el.sourceline, el.tag, n))
 
     def _outside(self, el, lo, hi):
-        """Error when a shape's bounding box misses the domain entirely."""
+        """True (and a warning) when a shape's bounding box misses the domain entirely: GenCase
+        draws nothing for it and says nothing (probe cases heldout_matrix-shapes_2d before its
+        box was moved in, exploration cases with boxes wholly below pointmin); the caller skips
+        the shape."""
         lat = self.lat
         dom_lo = lat.pmin - 0.5 * lat.dp
         dom_hi = lat.pmin + (lat.n - 0.5) * lat.dp
@@ -333,10 +336,14 @@ class Drawer:
         if lat.dim == 2:
             lo[1], hi[1] = min(lo[1], dom_lo[1]), max(hi[1], dom_hi[1])
         if np.any(hi < dom_lo) or np.any(lo >= dom_hi):
-            raise self.r.error(
-                el, f"<{el.tag}> lies outside the domain: its extent {tuple(np.round(lo, 9))}"
-                    f"..{tuple(np.round(hi, 9))} does not meet pointmin..pointmax "
-                    f"{tuple(lat.pmin)}..{tuple(lat.pmax)}")
+            self.warnings.append(
+                f"{self.r.where(el)}: draws nothing: it lies outside the domain (its extent "
+                f"{tuple(float(v) for v in np.round(lo, 9))}..{tuple(float(v) for v in np.round(hi, 9))} does not "
+                f"meet pointmin..pointmax {tuple(float(v) for v in lat.pmin)}..{tuple(float(v) for v in lat.pmax)}; "
+                "GenCase skips it too)")
+            self.drawn.append((el.sourceline, el.tag, 0))
+            return True
+        return False
 
     # -- boxes -----------------------------------------------------------------------------
     def _box_geometry(self, el, allowed_children):
@@ -389,7 +396,8 @@ class Drawer:
                                     for z in (p0[2], p1[2])]))
         lo, hi = corners.min(axis=0), corners.max(axis=0)
         grow = max(0.0, max(layers)) * self.lat.dp
-        self._outside(el, lo - grow, hi + grow)
+        if self._outside(el, lo - grow, hi + grow):
+            return
         mode = self.st.mode
         if mode == "face" and solid:
             solid, faces = False, set(shapes.FACES)
@@ -456,7 +464,8 @@ class Drawer:
         # <scale> too (probe cases heldout_matrix-3d_3d, heldout_scaled-sphere_*)
         layers = self._layers(el)
         rmax = radius + max(max(layers), 0) * self.lat.dp + self.lat.dp
-        self._outside(el, c - rmax, c + rmax)
+        if self._outside(el, c - rmax, c + rmax):
+            return
         if self.st.free_draw:
             raise r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
         out = []
@@ -511,7 +520,8 @@ class Drawer:
         mask = self._mask(el, 3)
         layers = self._layers(el)
         rmax = radius + max(max(layers), 0) * self.lat.dp + self.lat.dp
-        self._outside(el, np.minimum(p1, p2) - rmax, np.maximum(p1, p2) + rmax)
+        if self._outside(el, np.minimum(p1, p2) - rmax, np.maximum(p1, p2) + rmax):
+            return
         if self.st.free_draw:
             if layers != (0.0,):
                 raise r.error(el, "layers are not supported with free drawing")
@@ -555,7 +565,8 @@ class Drawer:
         r.check_attrs(el, ("objname",))
         r.children(el, {"point"})
         pts = self.tf(self._points(el, 3))
-        self._outside(el, pts.min(axis=0), pts.max(axis=0))
+        if self._outside(el, pts.min(axis=0), pts.max(axis=0)):
+            return
         if self.st.free_draw:
             raise r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
         self._emit(el, shapes.polygon(self.lat, pts))
@@ -574,7 +585,8 @@ class Drawer:
         base = self.tf(pts)
         evec = self.tf([e])[0] - self.tf([[0.0, 0.0, 0.0]])[0]
         allp = np.concatenate([base, base + evec])
-        self._outside(el, allp.min(axis=0) - self.lat.dp, allp.max(axis=0) + self.lat.dp)
+        if self._outside(el, allp.min(axis=0) - self.lat.dp, allp.max(axis=0) + self.lat.dp):
+            return
         if self.st.free_draw:
             raise r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
         self._emit(el, shapes.extrusion(self.lat, base, evec, closed, layers))
@@ -588,25 +600,34 @@ class Drawer:
         if count and len(pts) != count:
             raise r.error(el, f"<{el.tag}> takes exactly {count} <point> elements, found {len(pts)}")
         pts = self.tf(pts)
-        self._outside(el, pts.min(axis=0), pts.max(axis=0))
+        if self._outside(el, pts.min(axis=0), pts.max(axis=0)):
+            return None
         if self.st.free_draw:
             raise r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
         return pts
 
     def cmd_drawtriangle(self, el):
         pts = self._faceted(el, 3)
+        if pts is None:
+            return
         self._emit(el, shapes.polygon(self.lat, pts))
 
     def cmd_drawquadri(self, el):
         pts = self._faceted(el, 4)
+        if pts is None:
+            return
         self._emit(el, shapes.triangles(self.lat, shapes.quads(self.lat, [pts])))
 
     def cmd_drawline(self, el):
         pts = self._faceted(el, 2)
+        if pts is None:
+            return
         self._emit(el, shapes.segments(self.lat, pts))
 
     def cmd_drawprism(self, el):
         pts = self._faceted(el, 6)
+        if pts is None:
+            return
         mode = self.st.mode
         if mode == "wire":
             raise self.r.error(el, "draw mode 'wire' is not supported for <drawprism>")
@@ -630,7 +651,8 @@ class Drawer:
         floor_[:, 1] = 0.0
         top, base = self.tf(pts), self.tf(floor_)
         allp = np.concatenate([top, base])
-        self._outside(el, allp.min(axis=0), allp.max(axis=0))
+        if self._outside(el, allp.min(axis=0), allp.max(axis=0)):
+            return
         skip = {f - 1 for f in self._mask(el, 2 + len(pts))}
         self._emit(el, shapes.closed_extrusion(self.lat, base, top, skip, surface=mode != "solid",
                                                inside=mode != "face"))
@@ -653,7 +675,8 @@ class Drawer:
         if not self.aligned():
             raise r.error(el, "<fillbox> under a rotation is not supported")
         p0, p1 = self.tf([p0, p1])
-        self._outside(el, np.minimum(p0, p1), np.maximum(p0, p1))
+        if self._outside(el, np.minimum(p0, p1), np.maximum(p0, p1)):
+            return
         # the points strictly inside the box's cell range (the cells of drawbox, less its faces),
         # in y too in 2-D (a box of zero width in y fills nothing): measured, fill_fillbox-small_2d
         # and exploration boxes with faces 0.3, 0.5 and 0.7 dp off a point
@@ -774,7 +797,8 @@ class Drawer:
         f1, f2 = self.tf(raw)          # the radius is not scaled (GenCase: probe exploration)
         dp = self.lat.dp
         reach = max(radius, (math.floor(radius / dp + 0.5) + shapes.ELLIPSOID_REACH) * dp) + dp
-        self._outside(el, np.minimum(f1, f2) - reach, np.maximum(f1, f2) + reach)
+        if self._outside(el, np.minimum(f1, f2) - reach, np.maximum(f1, f2) + reach):
+            return
         mode = self.st.mode
         if mode == "wire":             # GenCase draws no point of an ellipsoid in wire mode
             cells = np.empty(0, dtype=np.int64)

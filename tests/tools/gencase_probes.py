@@ -1189,6 +1189,25 @@ def fam_heldout():
         for k, t in enumerate((-0.5, -0.45, 0.5)):
             body += f'<setmkbound mk="{k + 6}" />\n' + _hbox("left | top", (-1 + t * dp, -1, 0.25 * k - 0.5), s=(0.25, 2, 0.2)) + "\n"
         add("face-halves-below-pmin", 2, dp, _hcase(_main(body), dp=num(dp), pmin=P2.format(-1, -1), pmax=P2.format(1, 1)))
+    # 40-41 shapes wholly outside the domain (a cropped domain): GenCase skips them silently
+    dp = 0.01
+    add("outside-shapes", 2, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, -1, 0), s=(0.2, 2, 0.1)) + "\n"
+        '<setmkbound mk="0" />\n' + _hbox("bottom | left | right", (0, -1, 0), s=(0.5, 2, 0.3)) + "\n"
+        '<setmkbound mk="1" />\n' + _hbox("solid", (0.7, -1, 0), s=(0.1, 2, 0.1)) + "\n"
+        '<setmkbound mk="2" />\n<drawsphere radius="0.04">\n    <point x="0.2" y="0" z="-0.2" />\n</drawsphere>\n'
+        '<setmkbound mk="3" />\n<drawpolygon>\n    <point x="-0.3" y="0" z="0" />\n    <point x="-0.2" y="0" z="0" />\n'
+        '    <point x="-0.2" y="0" z="0.1" />\n</drawpolygon>\n'
+        '<setmkbound mk="4" />\n' + _hbox("solid", (0.3, -1, 0.0), s=(0.05, 2, 0.05))),
+        dp=dp, pmin=P2.format(-0.05, -0.05), pmax=P2.format(0.55, 0.35)))
+    dp = 0.02
+    add("outside-shapes", 3, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, 0, 0), s=(0.2, 0.2, 0.1)) + "\n"
+        '<setmkbound mk="0" />\n' + _hbox("bottom | left | right | front | back", (0, 0, 0), s=(0.3, 0.2, 0.2)) + "\n"
+        '<setmkbound mk="1" />\n<drawcylinder radius="0.03">\n    <point x="0.1" y="0.5" z="0" />\n'
+        '    <point x="0.1" y="0.5" z="0.2" />\n</drawcylinder>\n'
+        '<setmkbound mk="2" />\n<drawsphere radius="0.05">\n    <point x="0.15" y="0.1" z="0.1" />\n</drawsphere>'),
+        dp=dp, pmin='x="-0.04" y="-0.04" z="-0.04"', pmax='x="0.34" y="0.24" z="0.24"', consts=_hconsts("0.866025")))
     yield from cases
 
 

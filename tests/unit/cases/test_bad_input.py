@@ -4,6 +4,7 @@ import sys
 
 from click.testing import CliRunner
 
+from sphflex.cases import load_case
 from sphflex.cli import main
 
 BOX = """
@@ -143,9 +144,17 @@ def test_structure_block_missing(tmp_path, case_file):
 
 
 def test_box_outside_domain(tmp_path, case_file):
+    # GenCase skips a shape wholly outside the domain and draws the rest (exploration cases of
+    # the held-out probe family): sphflex does the same and warns; a case left with nothing
+    # drawn still fails cleanly
     p = case_file(BOX.replace('<point x="0" y="-1" z="0" />', '<point x="10" y="-1" z="0" />'))
     res, out = run_gencase(p, tmp_path)
-    assert_clean_failure(res, out, f"{p}:{line_of(p, '<drawbox>')}", "lies outside the domain")
+    assert_clean_failure(res, out, "yields no particles", f"{p}:")
+    p = case_file(BOX + BOX.replace('<point x="0" y="-1" z="0" />', '<point x="10" y="-1" z="0" />'))
+    case = load_case(p)
+    assert case.np > 0
+    assert len(case.warnings) == 1 and "draws nothing: it lies outside the domain" in case.warnings[0]
+    assert case.warnings[0].startswith(f"{p}:{line_of(p, '<drawbox>', 1)}: ")
 
 
 def test_no_particles(tmp_path, case_file):
