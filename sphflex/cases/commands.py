@@ -399,6 +399,11 @@ class Drawer:
         if self._outside(el, lo - grow, hi + grow):
             return
         mode = self.st.mode
+        if solid and not faces and mode in ("full", "face") and layers == (0.0,) and self.aligned():
+            line = shapes.box_line_solid(self.lat, lo, hi)
+            if line is not None:
+                self._emit(el, line)
+                return
         if mode == "face" and solid:
             solid, faces = False, set(shapes.FACES)
         box = None

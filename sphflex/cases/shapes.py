@@ -74,8 +74,16 @@ def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=Fals
                 gmax[axis] = ghi[axis]
             else:
                 gmin[axis] = glo[axis]
+        # a face one lattice plane thin along exactly one of the two axes it spans (a segment,
+        # not a rectangle nor a point) draws nothing: the left face of a 2-D box drawn with
+        # y = 0 and size y = 0, the front face of a 3-D plate of size z = 0 (probe cases
+        # heldout_flat-y_2d, heldout_thin-plates_*; exploration cases of notes/heldout.md)
+        flat = [_range(lat, gmin[a], gmax[a], a) for a in range(3)]
+        flat = [l_ == h_ for l_, h_ in flat]
         for face in faces:
             axis, side = FACE_AXIS[face]
+            if sum(flat[a] for a in range(3) if a != axis) == 1:
+                continue
             lo, hi = [], []
             for a in range(3):
                 if a == axis:
@@ -86,6 +94,27 @@ def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=Fals
                 lo.append(l_)
                 hi.append(h_)
             out.append(_block(lat, lo, hi))
+    return _union(out)
+
+
+def box_line_solid(lat: Lattice, pmin, pmax):
+    """A solid box (full or face draw mode) one lattice plane thin on exactly two axes, a line of
+    points: GenCase draws its two end points when it runs along x or y, nothing when it runs
+    along z (exploration cases of notes/heldout.md, 2-D and 3-D; probe cases
+    heldout_thin-plates_*). None for any other box (drawn as usual)."""
+    rng = [_range(lat, pmin[a], pmax[a], a) for a in range(3)]
+    flat = [l_ == h_ for l_, h_ in rng]
+    if sum(flat) != 2:
+        return None
+    axis = flat.index(False)
+    if axis == 2:
+        return _empty()
+    out = []
+    for end in rng[axis]:
+        lo = [l_ for l_, _ in rng]
+        hi = [h_ for _, h_ in rng]
+        lo[axis] = hi[axis] = end
+        out.append(_block(lat, lo, hi))
     return _union(out)
 
 

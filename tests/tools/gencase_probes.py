@@ -1208,6 +1208,128 @@ def fam_heldout():
         '    <point x="0.1" y="0.5" z="0.2" />\n</drawcylinder>\n'
         '<setmkbound mk="2" />\n<drawsphere radius="0.05">\n    <point x="0.15" y="0.1" z="0.1" />\n</drawsphere>'),
         dp=dp, pmin='x="-0.04" y="-0.04" z="-0.04"', pmax='x="0.34" y="0.24" z="0.24"', consts=_hconsts("0.866025")))
+    # second batch
+    # 42 2-D tank drawn as an open extrusion (as the FSI examples), a gate, fluid behind it
+    dp = 0.01
+    add("extrude-tank-gate", 2, dp, _hcase(_main(
+        '<setmkbound mk="0" />\n<drawextrude closed="false">\n    <point x="0" y="-1" z="0.4" />\n'
+        '    <point x="0" y="-1" z="0" />\n    <point x="0.8" y="-1" z="0" />\n    <point x="0.8" y="-1" z="0.4" />\n'
+        '    <extrude x="0" y="2" z="0" />\n    <layers vdp="0,1" />\n</drawextrude>\n'
+        '<setmkbound mk="1" />\n' + _hbox("solid", (0.3, -1, 0.01), s=(0.03, 2, 0.35)) + "\n"
+        '<setmkfluid mk="0" />\n<fillbox x="0.1" y="0" z="0.1">\n    <modefill>void</modefill>\n'
+        '    <point x="0" y="-1" z="0" />\n    <size x="0.3" y="2" z="0.25" />\n</fillbox>'),
+        dp=dp, pmin=P2.format(-0.05, -0.05), pmax=P2.format(0.85, 0.45),
+        extra_casedef=_motion(1, '<mvrect id="1" duration="0.2">\n    <vel x="0" y="0" z="1" />\n</mvrect>')))
+    # 43 3-D cylindrical tank (mask hides the lid) with layers, fillpoint fluid inside
+    dp = 0.0137
+    add("cylinder-tank-fill", 3, dp, _hcase(_main(
+        '<setmkbound mk="0" />\n<drawcylinder radius="0.1" mask="2">\n    <point x="0" y="0" z="0" />\n'
+        '    <point x="0" y="0" z="0.15" />\n    <layers vdp="0,1" />\n</drawcylinder>\n'
+        '<setmkfluid mk="0" />\n<fillbox x="0" y="0" z="0.03">\n    <modefill>void</modefill>\n'
+        '    <point x="-0.12" y="-0.12" z="0" />\n    <size x="0.24" y="0.24" z="0.08" />\n</fillbox>'),
+        dp=dp, pmin='x="-0.14" y="-0.14" z="-0.03"', pmax='x="0.14" y="0.14" z="0.2"', consts=_hconsts("0.866025")))
+    # 44 2-D hollow ball (layered circle) full of fluid, a drop hitting a wall
+    dp = 0.008
+    add("hollow-ball", 2, dp, _hcase(_main(
+        '<setmkbound mk="0" />\n' + _hbox("bottom", (-0.2, -1, -0.1), s=(0.4, 2, 0.3), layers="0,1") + "\n"
+        '<setmkbound mk="1" />\n<drawsphere radius="0.06">\n    <point x="0" y="0" z="0.08" />\n    <layers vdp="0,1" />\n'
+        '</drawsphere>\n<setmkfluid mk="0" />\n<fillpoint x="0" y="0" z="0.08">\n    <modefill>void</modefill>\n</fillpoint>'),
+        dp=dp, pmin=P2.format(-0.22, -0.12), pmax=P2.format(0.22, 0.22)))
+    # 45 3-D hollow sphere with fluid inside, face draw mode
+    dp = 0.01
+    add("hollow-sphere", 3, dp, _hcase(_main(
+        '<setmkbound mk="0" />\n<setdrawmode mode="face" />\n<drawsphere radius="0.07">\n    <point x="0.1" y="0.1" z="0.1" />\n'
+        '</drawsphere>\n<setmkfluid mk="0" />\n<fillpoint x="0.1" y="0.1" z="0.1">\n    <modefill>void</modefill>\n</fillpoint>',
+        drawmode=None),
+        dp=dp, pmin='x="0" y="0" z="0"', pmax='x="0.2" y="0.2" z="0.2"', consts=_hconsts("0.866025")))
+    # 46 matrixsave / matrixload, a row of piles by runlist, redraw of part of the fluid
+    dp = 0.01
+    lists = ('<list name="pile">\n    ' + _hbox("solid", (0, -1, 0), s=(0.02, 2, 0.2)).replace("\n", "\n    ")
+             + '\n    <move x="0.07" y="0" z="0" />\n</list>')
+    add("piles-redraw", 2, dp, _hcase(
+        lists + "\n" + _main(
+            '<setmkfluid mk="0" />\n' + _hbox("solid", (0, -1, 0), s=(0.6, 2, 0.12)) + "\n"
+            '<setmkbound mk="1" />\n<matrixsave />\n<move x="0.2" y="0" z="0" />\n<runlist name="pile" times="4" />\n'
+            '<matrixload />\n<setmkfluid mk="2" />\n<redrawbox mkfluid="0">\n    <point x="0" y="-1" z="0" />\n'
+            '    <size x="0.1" y="2" z="0.2" />\n</redrawbox>\n'
+            '<setmkbound mk="0" />\n' + _hbox("bottom | left | right", (0, -1, 0), s=(0.6, 2, 0.3))),
+        dp=dp, pmin=P2.format(-0.05, -0.05), pmax=P2.format(0.65, 0.35)))
+    # 47 predefinition newvarcte with expressions and Dp, reversed endpoint, speedsound given
+    dp = 0.0137
+    add("newvarcte-reversed", 2, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", ("#L*0.5", -1, "#TH*0.5"), e=("#Dp", 1, "#Dp")) + "\n"
+        '<setmkbound mk="0" />\n' + _hbox("bottom | left | right", (0, -1, 0), s=("#L", 2, "#TH"), layers="0,1,2")),
+        dp=dp, pmin=P2.format(-0.0411, -0.0411), pmax=P2.format(0.6611, 0.3511),
+        predefinition='<newvarcte L="0.62" TH="0.31" />', consts=_hconsts(speedsound="40")))
+    # 48 2-D boxes with y = 0 and size y = 0 (2-D users' other style), solid draw mode
+    dp = 0.01
+    add("flat-y", 2, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0.01, 0, 0.01), s=(0.2, 0, 0.15)) + "\n"
+        '<setmkbound mk="0" />\n<setdrawmode mode="solid" />\n' + _hbox("solid", (0.3, 0, 0), s=(0.05, 0, 0.1)) + "\n"
+        '<setdrawmode mode="full" />\n' + _hbox("bottom | left | right", (0, 0, 0), s=(0.4, 0, 0.3))),
+        dp=dp, pmin=P2.format(-0.02, -0.02), pmax=P2.format(0.42, 0.32)))
+    # 49 3-D fine dp 0.0033 corner of a tank
+    dp = 0.0033
+    add("small-dp", 3, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, 0, 0), s=(0.04, 0.03, 0.04)) + "\n"
+        '<setmkbound mk="0" />\n' + _hbox("bottom | left | front", (0, 0, 0), s=(0.08, 0.05, 0.06), layers="0,1")),
+        dp=dp, pmin='x="-0.01" y="-0.01" z="-0.01"', pmax='x="0.09" y="0.06" z="0.07"', consts=_hconsts("0.866025")))
+    # 50 3-D tank turned 90 degrees about z, a floating sphere
+    dp = 0.02
+    add("turned90-floating", 3, dp, _hcase(_main(
+        '<setmkbound mk="0" />\n<move x="0.3" y="0" z="0" />\n<rotate ang="90" x="0" y="0" z="1" />\n'
+        + _hbox("bottom | left | right | front | back", (0, 0, 0), s=(0.4, 0.3, 0.2)) + "\n"
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, 0, 0), s=(0.4, 0.3, 0.1)) + "\n<matrixreset />\n"
+        '<setmkbound mk="3" />\n<drawsphere radius="0.04">\n    <point x="0.15" y="0.2" z="0.12" />\n</drawsphere>'),
+        dp=dp, pmin='x="-0.05" y="-0.05" z="-0.05"', pmax='x="0.35" y="0.45" z="0.25"', consts=_hconsts("0.866025"),
+        extra_casedef='<floatings>\n    <floating mkbound="3">\n        <massbody value="0.1" />\n    </floating>\n</floatings>'))
+    # 51 fillbox modes: full and border, two seeds, rhopgradient 3
+    dp = 0.01
+    add("fillbox-modes", 2, dp, _hcase(_main(
+        '<setmkbound mk="0" />\n' + _hbox("bottom | left | right", (0, -1, 0), s=(0.6, 2, 0.3)) + "\n"
+        + _hbox("solid", (0.28, -1, 0), s=(0.04, 2, 0.2)) + "\n"
+        '<setmkfluid mk="0" />\n<fillbox x="0.1" y="0" z="0.05">\n    <modefill>void</modefill>\n'
+        '    <point x="0" y="-1" z="0" />\n    <size x="0.3" y="2" z="0.15" />\n</fillbox>\n'
+        '<setmkbound mk="2" />\n<fillbox x="0.45" y="0" z="0.05">\n    <modefill>border</modefill>\n'
+        '    <point x="0.32" y="-1" z="0" />\n    <size x="0.28" y="2" z="0.1" />\n</fillbox>'),
+        dp=dp, pmin=P2.format(-0.05, -0.05), pmax=P2.format(0.65, 0.35), consts=_hconsts(rhopgradient=3)))
+    # 52 3-D drawpoints of fluid and a drawline of boundary, a wall with negative layers
+    dp = 0.02
+    add("points-line-neglayers", 3, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0.02, 0.02, 0.02), s=(0.1, 0.1, 0.1)) + "\n"
+        '<setmkfluid mk="1" />\n<drawpoints>\n    <point x="0.3" y="0.1" z="0.2" />\n    <point x="0.31" y="0.1" z="0.25" />\n'
+        '</drawpoints>\n<setmkbound mk="1" />\n<drawline>\n    <point x="0.05" y="0.2" z="0.3" />\n    <point x="0.35" y="0.05" z="0.3" />\n'
+        '</drawline>\n<setmkbound mk="0" />\n' + _hbox("bottom | left | right | front | back", (0, 0, 0), s=(0.4, 0.3, 0.35), layers="0,-1")),
+        dp=dp, pmin='x="-0.03" y="-0.03" z="-0.03"', pmax='x="0.43" y="0.33" z="0.4"', consts=_hconsts("0.866025")))
+    # 53 wave tank with a realistic beach profile (drawbeach along the floor) and fluid above
+    dp = 0.01
+    add("beach-profile", 2, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, -1, 0), s=(1.5, 2, 0.2)) + "\n"
+        '<setmkbound mk="0" />\n<drawbeach>\n    <point x="0" y="0" z="0" />\n    <point x="0.8" y="0" z="0" />\n'
+        '    <point x="1.5" y="0" z="0.3" />\n</drawbeach>\n' + _hbox("bottom | left", (0, -1, 0), s=(1.5, 2, 0.35))),
+        dp=dp, pmin=P2.format(-0.05, -0.05), pmax=P2.format(1.55, 0.4)))
+    # 54-57 thin walls and plates: boxes one lattice plane thin (2-D boxes at y = 0 of size y = 0,
+    # 3-D plates of size 0), their faces and solid lines
+    for dp in (0.01, 0.0137):
+        add("thin-plates", 2, dp, _hcase(_main(
+            '<setmkfluid mk="0" />\n' + _hbox("solid", (0.02, 0, 0.02), s=(0.2, 0, 0.15)) + "\n"
+            '<setmkbound mk="0" />\n' + _hbox("bottom | left | right", (0, 0, 0), s=(0.5, 0, 0.3)) + "\n"
+            + _hbox("all", (0, 0, 0), s=(0.5, 0, 0.3)) + "\n"
+            '<setmkbound mk="1" />\n' + _hbox("solid", (0.3, 0, 0), s=(0, 0, 0.15)) + "\n"
+            '<setmkbound mk="2" />\n' + _hbox("solid", (0.32, 0, 0.2), s=(0.12, 0, 0)) + "\n"
+            '<setmkbound mk="3" />\n' + _hbox("left | top", (0.4, -1, 0.05), s=(0, 2, 0.1)) + "\n"
+            '<setmkbound mk="4" />\n<setdrawmode mode="face" />\n' + _hbox("solid", (0.45, 0, 0.05), s=(0.03, 0, 0)) + "\n"),
+            dp=num(dp), pmin=P2.format(-0.02, -0.02), pmax=P2.format(0.52, 0.32)))
+        add("thin-plates", 3, dp, _hcase(_main(
+            '<setmkfluid mk="0" />\n' + _hbox("solid", (0.02, 0.02, 0.02), s=(0.06, 0.06, 0.06)) + "\n"
+            '<setmkbound mk="0" />\n' + _hbox("bottom | left | front", (0, 0, 0), s=(0.2, 0.2, 0)) + "\n"
+            '<setmkbound mk="1" />\n' + _hbox("solid", (0.1, 0.02, 0.02), s=(0, 0.1, 0.1)) + "\n"
+            + _hbox("left | right | bottom", (0.15, 0.02, 0.02), s=(0.001, 0.1, 0.1)) + "\n"
+            '<setmkbound mk="2" />\n' + _hbox("solid", (0.12, 0.15, 0.1), s=(0, 0, 0.08)) + "\n"
+            + _hbox("solid", (0.12, 0.15, 0.05), s=(0.06, 0, 0)) + "\n"
+            + _hbox("all", (0.02, 0.15, 0.12), s=(0, 0.05, 0)) + "\n"
+            '<setmkbound mk="3" />\n<setdrawmode mode="face" />\n' + _hbox("solid", (0.02, 0.1, 0.15), s=(0.06, 0.002, 0.003)) + "\n"),
+            dp=num(dp), pmin='x="-0.02" y="-0.02" z="-0.02"', pmax='x="0.22" y="0.22" z="0.22"', consts=_hconsts("0.866025")))
     yield from cases
 
 
