@@ -38,7 +38,7 @@ BAD_NUMBERS = ["nan", "inf", "-inf", "1e300", "-1e300", "-1", "0", "", "1e-300",
 
 SYNTHETIC_COMMANDS = """
 <setmkbound mk="0" />
-<drawbox><boxfill>bottom | left | right</boxfill><point x="0" y="0" z="0" /><size x="1" y="0" z="0.6" /></drawbox>
+<drawbox><boxfill>bottom | left | right</boxfill><point x="0" y="-1" z="0" /><size x="1" y="2" z="0.6" /></drawbox>
 <setmkbound mk="1" />
 <drawbox><boxfill>solid</boxfill><point x="0.6" y="0" z="0" /><size x="0.05" y="0" z="0.3" /></drawbox>
 <setmkfluid mk="0" />

@@ -20,7 +20,7 @@ from ...conftest import CASES, make_case
 
 TANK = """
 <setmkbound mk="0" />
-<drawbox><boxfill>bottom | left | right</boxfill><point x="0" y="0" z="0" /><size x="1" y="0" z="0.6" /></drawbox>
+<drawbox><boxfill>bottom | left | right</boxfill><point x="0" y="-1" z="0" /><size x="1" y="2" z="0.6" /></drawbox>
 <setmkfluid mk="0" />
 <drawbox><boxfill>solid</boxfill><point x="0.05" y="0" z="0.05" /><size x="0.4" y="0" z="0.3" /></drawbox>
 """
