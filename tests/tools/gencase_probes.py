@@ -1277,7 +1277,7 @@ def fam_heldout():
     # 50 3-D tank turned 90 degrees about z, a floating sphere
     dp = 0.02
     add("turned90-floating", 3, dp, _hcase(_main(
-        '<setmkbound mk="0" />\n<move x="0.3" y="0" z="0" />\n<rotate ang="90" x="0" y="0" z="1" />\n'
+        '<setmkbound mk="0" />\n<move x="0.3" y="0" z="0" />\n<rotate ang="-90" x="0" y="0" z="1" />\n'
         + _hbox("bottom | left | right | front | back", (0, 0, 0), s=(0.4, 0.3, 0.2)) + "\n"
         '<setmkfluid mk="0" />\n' + _hbox("solid", (0, 0, 0), s=(0.4, 0.3, 0.1)) + "\n<matrixreset />\n"
         '<setmkbound mk="3" />\n<drawsphere radius="0.04">\n    <point x="0.15" y="0.2" z="0.12" />\n</drawsphere>'),
@@ -1330,6 +1330,66 @@ def fam_heldout():
             + _hbox("all", (0.02, 0.15, 0.12), s=(0, 0.05, 0)) + "\n"
             '<setmkbound mk="3" />\n<setdrawmode mode="face" />\n' + _hbox("solid", (0.02, 0.1, 0.15), s=(0.06, 0.002, 0.003)) + "\n"),
             dp=num(dp), pmin='x="-0.02" y="-0.02" z="-0.02"', pmax='x="0.22" y="0.22" z="0.22"', consts=_hconsts("0.866025")))
+    # third batch
+    # 58 mkconfig with other counts, setmkvoid carving fluid, half-dp layers
+    dp = 0.01
+    add("mkconfig-void-halflayers", 2, dp, _hcase(_main(
+        '<setmkfluid mk="3" />\n' + _hbox("solid", (0, -1, 0), s=(0.4, 2, 0.2)) + "\n"
+        '<setmkvoid />\n<drawsphere radius="0.05">\n    <point x="0.2" y="0" z="0.1" />\n</drawsphere>\n'
+        + _hbox("solid", (0.3, -1, 0.15), s=(0.05, 2, 0.1)) + "\n"
+        '<setmkbound mk="7" />\n' + _hbox("bottom | left | right", (0, -1, 0), s=(0.4, 2, 0.3), layers="0.5,1.5")),
+        dp=dp, pmin=P2.format(-0.05, -0.05), pmax=P2.format(0.45, 0.35),
+        mkconfig='<mkconfig boundcount="50" fluidcount="20" />'))
+    # 59 3-D cylinder turned 90 degrees about x (a horizontal pipe), layered, in a channel
+    dp = 0.0137
+    add("pipe-turned", 3, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, 0, 0), s=(0.3, 0.2, 0.1)) + "\n"
+        '<setmkbound mk="1" />\n<move x="0.15" y="0" z="0.1" />\n<rotate ang="90" x="1" y="0" z="0" />\n'
+        '<drawcylinder radius="0.03">\n    <point x="0" y="0" z="0" />\n    <point x="0" y="0" z="-0.2" />\n'
+        '    <layers vdp="0,1" />\n</drawcylinder>\n<matrixreset />\n'
+        '<setmkbound mk="0" />\n' + _hbox("bottom | front | back", (0, 0, 0), s=(0.3, 0.2, 0.2))),
+        dp=dp, pmin='x="-0.03" y="-0.03" z="-0.03"', pmax='x="0.33" y="0.23" z="0.23"', consts=_hconsts("0.866025")))
+    # 60 3-D box tank of ~20,000 particles, two layers, an ellipsoid rock, hswl auto
+    dp = 0.015
+    add("big-tank-rock", 3, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, 0, 0), s=(0.4, 0.4, 0.12)) + "\n"
+        '<setmkbound mk="0" />\n' + _hbox("bottom | left | right | front | back", (0, 0, 0), s=(0.4, 0.4, 0.25), layers="0,1") + "\n"
+        '<setmkbound mk="1" />\n<drawellipsoid radius="0.12">\n    <point x="0.18" y="0.2" z="0.05" />\n'
+        '    <point x="0.24" y="0.22" z="0.05" />\n</drawellipsoid>'),
+        dp=dp, pmin='x="-0.04" y="-0.04" z="-0.04"', pmax='x="0.44" y="0.44" z="0.3"', consts=_hconsts("0.866025")))
+    # 61 2-D layered disc (cylinder along y) with a mask-free layer set and a fillpoint ring of fluid
+    dp = 0.008
+    add("disc-ring-fill", 2, dp, _hcase(_main(
+        '<setmkbound mk="0" />\n<drawcylinder radius="0.12">\n    <point x="0" y="-1" z="0" />\n    <point x="0" y="1" z="0" />\n'
+        '    <layers vdp="0,1" />\n</drawcylinder>\n<setmkbound mk="1" />\n<drawcylinder radius="0.04">\n'
+        '    <point x="0" y="-1" z="0" />\n    <point x="0" y="1" z="0" />\n</drawcylinder>\n'
+        '<setmkfluid mk="0" />\n<fillpoint x="0.08" y="0" z="0">\n    <modefill>void</modefill>\n</fillpoint>'),
+        dp=dp, pmin=P2.format(-0.15, -0.15), pmax=P2.format(0.15, 0.15)))
+    # 62 pointref off zero, a moving gate lifted by mvrectace, two fluid blocks at different heights
+    dp = 0.01
+    add("gate-two-levels", 2, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, -1, 0), s=(0.3, 2, 0.25)) + "\n"
+        '<setmkfluid mk="1" />\n' + _hbox("solid", (0.33, -1, 0), s=(0.47, 2, 0.05)) + "\n"
+        '<setmkbound mk="2" />\n' + _hbox("solid", (0.305, -1, 0.005), s=(0.02, 2, 0.3)) + "\n"
+        '<setmkbound mk="0" />\n' + _hbox("bottom | left | right", (0, -1, 0), s=(0.8, 2, 0.35), layers="0,1,2")),
+        dp=dp, pmin=P2.format(-0.05, -0.05), pmax=P2.format(0.85, 0.45),
+        extra_casedef=_motion(2, '<mvrectace id="1" duration="1">\n    <ace x="0" y="0" z="2" />\n'
+                                 '    <velini x="0" y="0" z="0" />\n</mvrectace>')))
+    # 63 3-D shapes clipped by the domain (walls outside pointmin, a sphere through pointmax)
+    dp = 0.02
+    add("clipped-3d", 3, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, 0, 0), s=(0.3, 0.3, 0.15)) + "\n"
+        '<setmkbound mk="0" />\n' + _hbox("all", (-0.1, -0.1, -0.1), e=(0.4, 0.4, 0.3), layers="0,1,2") + "\n"
+        '<setmkbound mk="1" />\n<drawsphere radius="0.08">\n    <point x="0.3" y="0.3" z="0.25" />\n</drawsphere>'),
+        dp=dp, pmin='x="-0.07" y="-0.07" z="-0.07"', pmax='x="0.33" y="0.33" z="0.27"', consts=_hconsts("0.866025")))
+    # 64 2-D rocking tank: a moving mk drawn with layers, mvrot about a point, rhopgradient 1
+    dp = 0.0137
+    add("rocking-tank", 2, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (-0.2, -1, 0), s=(0.4, 2, 0.12)) + "\n"
+        '<setmkbound mk="4" />\n' + _hbox("bottom | left | right", (-0.2, -1, 0), s=(0.4, 2, 0.3), layers="0,1,2")),
+        dp=dp, pmin=P2.format(-0.26, -0.06), pmax=P2.format(0.26, 0.36), consts=_hconsts(rhopgradient=1),
+        extra_casedef=_motion(4, '<mvrot id="1" duration="10" anglesunits="degrees">\n    <vel ang="5" />\n'
+                                 '    <axisp1 x="0" y="-1" z="0.15" />\n    <axisp2 x="0" y="1" z="0.15" />\n</mvrot>')))
     yield from cases
 
 
