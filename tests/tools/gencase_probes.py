@@ -1390,6 +1390,62 @@ def fam_heldout():
         dp=dp, pmin=P2.format(-0.26, -0.06), pmax=P2.format(0.26, 0.36), consts=_hconsts(rhopgradient=1),
         extra_casedef=_motion(4, '<mvrot id="1" duration="10" anglesunits="degrees">\n    <vel ang="5" />\n'
                                  '    <axisp1 x="0" y="-1" z="0.15" />\n    <axisp2 x="0" y="1" z="0.15" />\n</mvrot>')))
+    # fourth batch
+    # 65 2-D discs with a mask / layers, negative sphere layers, dp 0.0071
+    dp = 0.0071
+    add("discs-layers", 2, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, -1, 0), s=(0.4, 2, 0.1)) + "\n"
+        '<setmkbound mk="1" />\n<drawcylinder radius="0.04">\n    <point x="0.1" y="-1" z="0.2" />\n    <point x="0.1" y="1" z="0.2" />\n'
+        '    <layers vdp="0,1,2" />\n</drawcylinder>\n'
+        '<setmkbound mk="2" />\n<drawsphere radius="0.05">\n    <point x="0.3" y="0" z="0.2" />\n    <layers vdp="0,-1,-2" />\n</drawsphere>\n'
+        '<setmkbound mk="0" />\n' + _hbox("bottom | left | right", (0, -1, 0), s=(0.4, 2, 0.3), layers="0,1")),
+        dp=dp, pmin=P2.format(-0.03, -0.03), pmax=P2.format(0.43, 0.33)))
+    # 66 3-D oblique cylinder with layers and a mask, a translated layered box
+    dp = 0.0123
+    add("oblique-cyl-layers", 3, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, 0, 0), s=(0.1, 0.1, 0.05)) + "\n"
+        '<setmkbound mk="1" />\n<drawcylinder radius="0.03" mask="1">\n    <point x="0.05" y="0.05" z="0.06" />\n'
+        '    <point x="0.15" y="0.12" z="0.16" />\n    <layers vdp="0,1" />\n</drawcylinder>\n'
+        '<setmkbound mk="2" />\n<move x="0.1" y="0.1" z="0" />\n' + _hbox("top | left", (0, 0, 0), s=(0.08, 0.06, 0.05), layers="0,1,2")
+        + "\n<matrixreset />\n"),
+        dp=dp, pmin='x="-0.03" y="-0.03" z="-0.03"', pmax='x="0.25" y="0.22" z="0.22"', consts=_hconsts("0.866025")))
+    # 67 3-D closed extrusion (a hexagonal column) and a prism ramp, face mode
+    dp = 0.01
+    add("extrude-closed-3d", 3, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, 0, 0), s=(0.05, 0.05, 0.05)) + "\n"
+        '<setmkbound mk="1" />\n<drawextrude closed="true">\n    <point x="0.15" y="0.1" z="0" />\n'
+        '    <point x="0.13" y="0.135" z="0" />\n    <point x="0.09" y="0.135" z="0" />\n    <point x="0.07" y="0.1" z="0" />\n'
+        '    <point x="0.09" y="0.065" z="0" />\n    <point x="0.13" y="0.065" z="0" />\n'
+        '    <extrude x="0" y="0" z="0.12" />\n</drawextrude>\n'
+        '<setmkbound mk="2" />\n<setdrawmode mode="face" />\n<drawprism>\n    <point x="0" y="0.15" z="0" />\n    <point x="0.1" y="0.15" z="0" />\n'
+        '    <point x="0.1" y="0.15" z="0.05" />\n    <point x="0" y="0.2" z="0" />\n    <point x="0.1" y="0.2" z="0" />\n'
+        '    <point x="0.1" y="0.2" z="0.05" />\n</drawprism>'),
+        dp=dp, pmin='x="-0.01" y="-0.01" z="-0.01"', pmax='x="0.21" y="0.21" z="0.15"', consts=_hconsts("0.866025")))
+    # 68 pointmax on the lattice (a multiple of dp): boxes reaching it lose that plane
+    dp = 0.02
+    add("pmax-on-lattice", 3, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, 0, 0), e=(0.2, 0.2, 0.1)) + "\n"
+        '<setmkbound mk="0" />\n' + _hbox("all", (0, 0, 0), e=(0.4, 0.3, 0.2))),
+        dp=dp, pmin='x="0" y="0" z="0"', pmax='x="0.4" y="0.3" z="0.2"', consts=_hconsts("0.866025")))
+    # 69 fluid under a floating lid and a fixed roof, hswl auto, rhopgradient 2
+    dp = 0.01
+    add("lid-floating", 2, dp, _hcase(_main(
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0, -1, 0), s=(0.4, 2, 0.2)) + "\n"
+        '<setmkbound mk="3" />\n' + _hbox("solid", (0.1, -1, 0.21), s=(0.1, 2, 0.03)) + "\n"
+        '<setmkbound mk="1" />\n' + _hbox("solid", (0.25, -1, 0.21), s=(0.1, 2, 0.02)) + "\n"
+        '<setmkfluid mk="0" />\n' + _hbox("solid", (0.1, -1, 0.25), s=(0.05, 2, 0.05)) + "\n"
+        '<setmkbound mk="0" />\n' + _hbox("bottom | left | right", (0, -1, 0), s=(0.4, 2, 0.35))),
+        dp=dp, pmin=P2.format(-0.05, -0.05), pmax=P2.format(0.45, 0.4), consts=_hconsts(rhopgradient=2),
+        extra_casedef='<floatings>\n    <floating mkbound="3" rhopbody="800" />\n</floatings>'))
+    # 70 3-D fillbox around obstacles (a sphere and a bar), several seeds
+    dp = 0.0137
+    add("fill-3d-obstacles", 3, dp, _hcase(_main(
+        '<setmkbound mk="0" />\n' + _hbox("bottom | left | right | front | back", (0, 0, 0), s=(0.3, 0.2, 0.2)) + "\n"
+        '<setmkbound mk="1" />\n<drawsphere radius="0.05">\n    <point x="0.1" y="0.1" z="0.05" />\n</drawsphere>\n'
+        + _hbox("solid", (0.2, 0, 0), s=(0.02, 0.2, 0.15)) + "\n"
+        '<setmkfluid mk="0" />\n<fillbox x="0.03" y="0.03" z="0.03">\n    <modefill>void</modefill>\n'
+        '    <point x="0" y="0" z="0" />\n    <size x="0.3" y="0.2" z="0.12" />\n</fillbox>'),
+        dp=dp, pmin='x="-0.02" y="-0.02" z="-0.02"', pmax='x="0.32" y="0.22" z="0.22"', consts=_hconsts("0.866025")))
     yield from cases
 
 
