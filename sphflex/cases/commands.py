@@ -363,7 +363,11 @@ class Drawer:
 
     def _boxfill(self, el):
         bf = self.r.child(el, "boxfill")
-        text = "solid" if bf is None else self.r.text(bf).lower()
+        if bf is None:
+            # GenCase refuses the case: "Some element is missing 'boxfill'" (probe cases
+            # heldout_tilted-tank-ramp_2d)
+            raise self.r.error(el, "<drawbox> needs a <boxfill> (solid, all, or faces such as 'bottom | left')")
+        text = self.r.text(bf).lower()
         solid, faces = False, set()
         for tok in text.split("|"):
             parts = [t.strip() for t in tok.split("^")]

@@ -1446,6 +1446,28 @@ def fam_heldout():
         '<setmkfluid mk="0" />\n<fillbox x="0.03" y="0.03" z="0.03">\n    <modefill>void</modefill>\n'
         '    <point x="0" y="0" z="0" />\n    <size x="0.3" y="0.2" z="0.12" />\n</fillbox>'),
         dp=dp, pmin='x="-0.02" y="-0.02" z="-0.02"', pmax='x="0.32" y="0.22" z="0.22"', consts=_hconsts("0.866025")))
+    # 71-76 a tilted tank and a ramp (2-D, rotations about a moved point), a bar turned 30 degrees
+    # in a 3-D tank, a box with no <boxfill>
+    for dp in (0.01, 0.0137):
+        add("tilted-tank-ramp", 2, dp, _hcase(_main(
+            '<setmkfluid mk="0" />\n' + _hbox("solid", (0, -1, 0), s=(0.3, 2, 0.1)) + "\n"
+            '<setmkbound mk="1" />\n<move x="0.35" y="0" z="0" />\n<rotate ang="20" x="0" y="1" z="0" />\n'
+            + _hbox("solid", (0, -1, 0), s=(0.3, 2, 0.03)) + "\n<matrixreset />\n"
+            '<setmkbound mk="0" />\n<move x="0.4" y="0" z="0" />\n<rotate ang="5" x="0" y="1" z="0" />\n'
+            '<move x="-0.4" y="0" z="0" />\n' + _hbox("bottom | left | right", (0, -1, 0), s=(0.8, 2, 0.3)) + "\n<matrixreset />\n"
+            '<setmkbound mk="2" />\n' + _hbox("solid", (0.6, -1, 0.2), s=(0.05, 2, 0.05))),
+            dp=num(dp), pmin=P2.format(-0.1, -0.1), pmax=P2.format(0.9, 0.5)))
+        # a <drawbox> without <boxfill>: GenCase refuses the case ("Some element is missing 'boxfill'")
+        add("no-boxfill", 2, dp, _hcase(_main(
+            '<setmkfluid mk="0" />\n' + _hbox("solid", (0, -1, 0), s=(0.3, 2, 0.1)) + "\n"
+            '<setmkbound mk="2" />\n<drawbox>\n    <point x="0.6" y="-1" z="0.2" />\n    <size x="0.05" y="2" z="0.05" />\n</drawbox>'),
+            dp=num(dp), pmin=P2.format(-0.1, -0.1), pmax=P2.format(0.9, 0.5)))
+        add("turned-bar", 3, dp, _hcase(_main(
+            '<setmkfluid mk="0" />\n' + _hbox("solid", (0, 0, 0), s=(0.1, 0.2, 0.05)) + "\n"
+            '<setmkbound mk="1" />\n<move x="0.15" y="0.1" z="0" />\n<rotate ang="30" x="0" y="0" z="1" />\n'
+            + _hbox("solid", (-0.05, -0.01, 0), s=(0.1, 0.02, 0.08)) + "\n<matrixreset />\n"
+            '<setmkbound mk="0" />\n' + _hbox("bottom | left | right | front | back", (0, 0, 0), s=(0.25, 0.2, 0.12))),
+            dp=num(dp), pmin='x="-0.02" y="-0.02" z="-0.02"', pmax='x="0.27" y="0.22" z="0.15"', consts=_hconsts("0.866025")))
     yield from cases
 
 

@@ -332,3 +332,41 @@ def test_solid_3d_box_keeps_its_diagonal_plane(case_file):
     assert c.np == 9 * 7 * 5 + 2 * 5
     outer = {tuple(x) for x in k if x[0] in (0, 10) or x[1] in (0, 8)}
     assert outer == {(0, 8, z) for z in range(1, 6)} | {(10, 0, z) for z in range(1, 6)}
+
+
+def test_box_without_boxfill_is_refused(case_file):
+    # GenCase: "Some element is missing 'boxfill'" (probe cases heldout_no-boxfill_2d)
+    with pytest.raises(CaseError, match="needs a <boxfill>"):
+        load_case(case_file('<setmkfluid mk="0" /><drawbox><point x="0" y="-1" z="0" />'
+                            '<size x="1" y="2" z="1" /></drawbox>'))
+
+
+def test_thin_box_faces(case_file):
+    # a 2-D box at y = 0 of size y = 0 is one plane thin in y: its bottom / left / right faces are
+    # segments of that plane and draw nothing, its front face is the whole rectangle (probe cases
+    # heldout_flat-y_2d, heldout_thin-plates_*)
+    tank = '<setmkbound mk="0" />' + box("bottom | left | right", (0, 0, 0), (1, 0, 1))
+    assert load_case(case_file('<setmkfluid mk="0" />' + box("solid", (2, -1, 2), (0.5, 2, 0.5)) + tank)).np == 36
+    c = load_case(case_file('<setmkfluid mk="0" />' + box("front", (0, 0, 0), (1, 0, 1))))
+    assert c.np == 121
+    # a solid line of points (thin in y and z): its two ends along x, nothing along z
+    line_x = '<setmkbound mk="0" />' + box("solid", (0, 0, 0.5), (1, 0, 0))
+    line_z = '<setmkbound mk="0" />' + box("solid", (0.5, 0, 0), (0, 0, 1))
+    fluid = '<setmkfluid mk="0" />' + box("solid", (2, -1, 2), (0.5, 2, 0.5))
+    assert load_case(case_file(fluid + line_x)).np == 36 + 2
+    assert load_case(case_file(fluid + line_z)).np == 36
+
+
+def test_sphere_under_scale_keeps_radius_and_its_box(case_file):
+    # the centre moves with the matrix, the radius stays; points are kept in the sphere's box
+    # (centre +- r) carried by the matrix, plus 1 dp: a scale below 1 cuts the caps
+    # (probe cases heldout_scaled-sphere_*, heldout_scaled-circle_2d)
+    plain = load_case(case_file('<setmkbound mk="0" /><drawsphere radius="0.44"><point x="1" y="0" z="1" /></drawsphere>'))
+    wide = load_case(case_file('<setmkbound mk="0" /><scale x="2" y="1" z="1" />'
+                               '<drawsphere radius="0.44"><point x="0.5" y="0" z="1" /></drawsphere>'))
+    np.testing.assert_allclose(np.sort(wide.particles.pos, axis=0), np.sort(plain.particles.pos, axis=0))
+    flat = load_case(case_file('<setmkbound mk="0" /><scale x="1" y="1" z="0.5" />'
+                               '<drawsphere radius="0.44"><point x="1" y="0" z="2" /></drawsphere>'))
+    z = np.round((flat.particles.pos[:, 2] - 1) / 0.1).astype(int)
+    assert z.min() == -3 and z.max() == 3          # floor(0.5 * 4.4 + 1.5) = 3, not R = 4
+    assert flat.np == plain.np - 10                # the rows at +-4 dp: |dx| <= 2 (d < 4.6 dp)
