@@ -410,6 +410,22 @@ class Drawer:
                 return
         if mode == "face" and solid:
             solid, faces = False, set(shapes.FACES)
+            # a layered solid box in face mode: the six faces of its largest layer only, as a
+            # solid box with layers is its largest grown box (probe cases heldout_face-solid-layers_*;
+            # exploration: vdp 0,1 / 0,1,2 / 1,2 / 0)
+            layers = (max(layers),)
+        lsign = [1.0, 1.0, 1.0]
+        if self.aligned() and faces and mode != "wire":
+            # GenCase names the faces from the point: 'bottom' is the face at the point's z even
+            # when the size (or endpoint - point) is negative there (probe cases
+            # heldout_negative-size_*): swap the names on such axes
+            sw = self.tf([p1])[0] - self.tf([p0])[0]
+            other = {"left": "right", "right": "left", "front": "back", "back": "front",
+                     "bottom": "top", "top": "bottom"}
+            for a in range(3):
+                if sw[a] < 0:
+                    lsign[a] = -1.0
+            faces = {other[f] if lsign[shapes.FACE_AXIS[f][0]] < 0 else f for f in faces}
         box = None
         if self.aligned():
             if solid and mode != "wire":
@@ -420,10 +436,11 @@ class Drawer:
             else:
                 size = self._layer_size(el, layers)
                 cells = shapes.box_aligned(self.lat, lo, hi, sorted(faces), solid,
-                                           interior_only=(mode == "solid" and solid), layers=layers, size=size)
+                                           interior_only=(mode == "solid" and solid), layers=layers, size=size,
+                                           lsign=lsign)
                 if solid and faces:
                     cells = np.union1d(cells, shapes.box_aligned(self.lat, lo, hi, sorted(faces), False,
-                                                                 layers=layers, size=size))
+                                                                 layers=layers, size=size, lsign=lsign))
         else:
             cells = self._box_rotated(el, p0, p1, solid, faces, layers)
         self._emit(el, cells, box=box)

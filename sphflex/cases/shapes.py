@@ -32,7 +32,8 @@ def _empty():
     return np.empty(0, dtype=np.int64)
 
 
-def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=False, layers=(0.0,), size=None):
+def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=False, layers=(0.0,), size=None,
+                lsign=(1.0, 1.0, 1.0)):
     """Cells of an axis-aligned box ``[pmin, pmax]``.
 
     ``solid``: all cells of the box (grown by each layer offset); otherwise, for every layer,
@@ -42,6 +43,9 @@ def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=Fals
     ``interior_only``: the solid box without its outer cell layer (draw mode ``solid``).
     ``size``: the box's size as the case gives it (``pmax - pmin`` when None): a layer's upper
     faces are computed from it as GenCase does (:func:`_layer_limits`).
+    ``lsign``: per axis, -1 where the case's size (or endpoint - point) is negative: GenCase moves a
+    layer's faces from the point by ``-v dp`` and from the far end by ``+v dp`` along the signed
+    size, so there the layers of the faces grow inwards (probe cases heldout_negative-size_*).
     """
     pmin = np.asarray(pmin, float)
     pmax = np.asarray(pmax, float)
@@ -67,6 +71,8 @@ def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=Fals
             continue
         # the box grown by the layer's offset on each side whose face is drawn (so that the
         # layers of two drawn faces meet at their corner), then those faces of the grown box
+        if any(x < 0 for x in lsign) and v != 0:
+            glo, ghi = _layer_limits(pmin, pmax, size, v * np.asarray(lsign, float), lat.dp)
         gmin, gmax = pmin.copy(), pmax.copy()
         for face in faces:
             axis, side = FACE_AXIS[face]
@@ -125,7 +131,7 @@ def _layer_limits(pmin, pmax, size, v: float, dp: float):
     ``layers_top-half_3d_dp0.01`` probe case (0.06 + 0.005 is a tie that GenCase puts on the
     lower plane) and 123 single-face tie decisions measured (notes/cmds.md), where
     ``pmax + v dp`` gets 7 wrong. ``v = 0`` keeps ``pmin`` and ``pmax``."""
-    if v == 0:
+    if np.all(np.asarray(v) == 0):
         return pmin, pmax
     lo = pmin - v * dp
     return lo, lo + (size + 2 * v * dp)

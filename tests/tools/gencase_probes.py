@@ -1468,6 +1468,20 @@ def fam_heldout():
             + _hbox("solid", (-0.05, -0.01, 0), s=(0.1, 0.02, 0.08)) + "\n<matrixreset />\n"
             '<setmkbound mk="0" />\n' + _hbox("bottom | left | right | front | back", (0, 0, 0), s=(0.25, 0.2, 0.12))),
             dp=num(dp), pmin='x="-0.02" y="-0.02" z="-0.02"', pmax='x="0.27" y="0.22" z="0.15"', consts=_hconsts("0.866025")))
+    # 77-80 boxes of negative size (faces named from the point, layers inwards), layered solid
+    # boxes in face mode (the largest layer's faces only)
+    for dp in (0.01, 0.0137):
+        add("negative-size", 2, dp, _hcase(_main(
+            '<setmkfluid mk="0" />\n' + _hbox("solid", (0.01, -1, 0.01), s=(0.1, 2, 0.1)) + "\n"
+            '<setmkbound mk="0" />\n' + _hbox("bottom | left", (0.3, -1, 0.2), s=(-0.1, 2, -0.1)) + "\n"
+            '<setmkbound mk="1" />\n' + _hbox("top | right", (0.5, 1, 0.3), s=(-0.12, -2, -0.08), layers="0,1,2") + "\n"
+            '<setmkbound mk="2" />\n' + _hbox("bottom | left | right", (0.8, -1, 0.25), e=(0.6, 1, 0.05), layers="0,1")),
+            dp=num(dp), pmin=P2.format(-0.03, -0.03), pmax=P2.format(0.83, 0.33)))
+        add("face-solid-layers", 3, dp, _hcase(_main(
+            '<setmkfluid mk="0" />\n' + _hbox("solid", (0.05, 0.05, 0.05), s=(0.05, 0.05, 0.05)) + "\n"
+            '<setdrawmode mode="face" />\n<setmkbound mk="0" />\n' + _hbox("solid", (0, 0, 0), s=(0.15, 0.15, 0.12), layers="0,1,2")
+            + "\n" + '<setmkbound mk="1" />\n' + _hbox("solid", (0.2, 0.02, 0.02), s=(0.05, 0.06, 0.07), layers="0,-1")),
+            dp=num(dp), pmin='x="-0.03" y="-0.03" z="-0.03"', pmax='x="0.28" y="0.2" z="0.17"', consts=_hconsts("0.866025")))
     yield from cases
 
 
