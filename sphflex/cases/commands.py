@@ -403,6 +403,17 @@ class Drawer:
         if self._outside(el, lo - grow, hi + grow):
             return
         mode = self.st.mode
+        if solid and not faces and self.aligned() and mode in ("full", "solid"):
+            # a solid box whose size (or endpoint - point) is negative on an odd number of axes is
+            # turned inside out in GenCase: full mode draws its faces only (as face mode), solid
+            # mode nothing; an even number draws as usual (probe cases heldout_negative-size-solid_*;
+            # exploration boxes negative in x, y, z, xz, xy, xyz, 2-D and 3-D)
+            sw = self.tf([p1])[0] - self.tf([p0])[0]
+            if sum(1 for a in range(3) if sw[a] < 0) % 2:
+                if mode == "solid":
+                    self._emit(el, shapes._empty())
+                    return
+                mode = "face"
         if solid and not faces and mode in ("full", "face") and layers == (0.0,) and self.aligned():
             line = shapes.box_line_solid(self.lat, lo, hi)
             if line is not None:
@@ -415,7 +426,7 @@ class Drawer:
             # exploration: vdp 0,1 / 0,1,2 / 1,2 / 0)
             layers = (max(layers),)
         lsign = [1.0, 1.0, 1.0]
-        if self.aligned() and faces and mode != "wire":
+        if self.aligned() and mode != "wire":
             # GenCase names the faces from the point: 'bottom' is the face at the point's z even
             # when the size (or endpoint - point) is negative there (probe cases
             # heldout_negative-size_*): swap the names on such axes
@@ -429,8 +440,11 @@ class Drawer:
         box = None
         if self.aligned():
             if solid and mode != "wire":
-                g = max(layers) * self.lat.dp      # a solid box with layers is the largest grown box
-                box = (lo - g, hi + g)
+                # a solid box with layers is its box grown by the largest layer only (grown
+                # inwards where the size is negative: probe cases heldout_negative-size-solid_*)
+                layers = (max(layers),)
+                g = max(layers) * self.lat.dp * np.asarray(lsign)
+                box = (np.minimum(lo - g, hi + g), np.maximum(lo - g, hi + g))
             if mode == "wire":
                 cells = shapes.box_wire(self.lat, lo, hi)
             else:

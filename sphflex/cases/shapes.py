@@ -53,6 +53,8 @@ def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=Fals
     out = []
     for v in layers:
         glo, ghi = _layer_limits(pmin, pmax, size, v, lat.dp)
+        if any(x < 0 for x in lsign) and v != 0:
+            glo, ghi = _layer_limits(pmin, pmax, size, v * np.asarray(lsign, float), lat.dp)
         if solid:
             lo, hi = [], []
             for a in range(3):
@@ -71,8 +73,6 @@ def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=Fals
             continue
         # the box grown by the layer's offset on each side whose face is drawn (so that the
         # layers of two drawn faces meet at their corner), then those faces of the grown box
-        if any(x < 0 for x in lsign) and v != 0:
-            glo, ghi = _layer_limits(pmin, pmax, size, v * np.asarray(lsign, float), lat.dp)
         gmin, gmax = pmin.copy(), pmax.copy()
         for face in faces:
             axis, side = FACE_AXIS[face]

@@ -1482,6 +1482,22 @@ def fam_heldout():
             '<setdrawmode mode="face" />\n<setmkbound mk="0" />\n' + _hbox("solid", (0, 0, 0), s=(0.15, 0.15, 0.12), layers="0,1,2")
             + "\n" + '<setmkbound mk="1" />\n' + _hbox("solid", (0.2, 0.02, 0.02), s=(0.05, 0.06, 0.07), layers="0,-1")),
             dp=num(dp), pmin='x="-0.03" y="-0.03" z="-0.03"', pmax='x="0.28" y="0.2" z="0.17"', consts=_hconsts("0.866025")))
+    # 81-84 solid boxes of negative size: inside out (faces only) when negative on an odd number
+    # of axes, solid when even; layers grow inwards on negative axes, the largest layer only
+    for dp in (0.01, 0.0137):
+        add("negative-size-solid", 2, dp, _hcase(_main(
+            '<setmkfluid mk="0" />\n' + _hbox("solid", (0.01, -1, 0.01), s=(0.05, 2, 0.05)) + "\n"
+            '<setmkbound mk="0" />\n' + _hbox("solid", (0.3, -1, 0.13), s=(-0.15, 2, 0.12)) + "\n"
+            '<setmkbound mk="1" />\n' + _hbox("solid", (0.6, -1, 0.25), s=(-0.15, 2, -0.12), layers="0,1") + "\n"
+            '<setmkbound mk="2" />\n' + _hbox("solid", (0.7, 1, 0.05), e=(0.8, -1, 0.2), layers="0,1") + "\n"
+            '<setdrawmode mode="solid" />\n<setmkbound mk="3" />\n' + _hbox("solid", (0.3, -1, 0.3), s=(-0.1, 2, -0.08)) + "\n"
+            + _hbox("solid", (0.5, -1, 0.3), s=(0.15, 2, -0.08), layers="1,2")),
+            dp=num(dp), pmin=P2.format(-0.03, -0.03), pmax=P2.format(0.83, 0.33)))
+        add("negative-size-solid", 3, dp, _hcase(_main(
+            '<setmkfluid mk="0" />\n' + _hbox("solid", (0.17, 0.17, 0.17), s=(0.02, 0.02, 0.02)) + "\n"
+            '<setmkbound mk="0" />\n' + _hbox("solid", (0.02, 0.02, 0.1), s=(0.08, 0.06, -0.06)) + "\n"
+            '<setmkbound mk="1" />\n' + _hbox("solid", (0.2, 0.15, 0.02), s=(-0.08, -0.08, 0.06), layers="0,1")),
+            dp=num(dp), pmin='x="-0.02" y="-0.02" z="-0.02"', pmax='x="0.22" y="0.22" z="0.22"', consts=_hconsts("0.866025")))
     yield from cases
 
 
