@@ -112,3 +112,27 @@ def test_effects_absent_when_not_asked(case_file):
     names = [e["name"] for e in load_case(p).effects]
     assert "viscosity" not in names and "density_diffusion" not in names and "shifting" not in names
     assert "flexible_structure" not in names and "motion" not in names
+
+
+def test_water_column_runs_and_lids(case_file):
+    # rhopgradient 2: the depth runs to the top of the particle's own unbroken run of fluid in its
+    # lattice column (a drop above a layer does not deepen it), one dp more under a boundary point
+    # (a lid), and through floating bodies (GenCase v5.0.185, held-out probe cases' densities and
+    # CaseRollingTankHanging: notes/heldout.md)
+    cmds = ('<setmkfluid mk="0" />'
+            '<drawbox><boxfill>solid</boxfill><point x="0" y="-1" z="0" /><size x="2" y="2" z="0.5" /></drawbox>'
+            '<drawbox><boxfill>solid</boxfill><point x="0" y="-1" z="1" /><size x="0.5" y="2" z="0.5" /></drawbox>'
+            '<setmkbound mk="0" />'
+            '<drawbox><boxfill>solid</boxfill><point x="1" y="-1" z="0.6" /><size x="0.3" y="2" z="0.1" /></drawbox>'
+            '<setmkbound mk="1" />'
+            '<drawbox><boxfill>solid</boxfill><point x="1.5" y="-1" z="0.6" /><size x="0.2" y="2" z="0.2" /></drawbox>'
+            '<setmkfluid mk="0" />'
+            '<drawbox><boxfill>solid</boxfill><point x="1.5" y="-1" z="0.9" /><size x="0.2" y="2" z="0.1" /></drawbox>')
+    c = load_case(case_file(cmds, extra_casedef='<floatings><floating mkbound="1" rhopbody="500" /></floatings>'))
+    p, k = c.particles, c.constants
+    rho = lambda depth: 1000 * (1 + 1000 * 9.81 * depth / k.b) ** (1 / 7)   # noqa: E731
+    at = lambda x, z: p.rho[(p.type == 3) & np.isclose(p.pos[:, 0], x) & np.isclose(p.pos[:, 2], z)][0]  # noqa: E731
+    assert at(0.2, 0) == pytest.approx(rho(0.5))       # under a drop: its own layer's top
+    assert at(1.1, 0) == pytest.approx(rho(0.6))       # a boundary on the point above the top: a lid
+    assert at(1.6, 0) == pytest.approx(rho(1.0))       # through the floating box and the fluid on it
+    assert at(0.2, 1.0) == pytest.approx(rho(0.5))
