@@ -637,7 +637,8 @@ def _initial_density(c: Constants, lat: Lattice, pos, mode: int, lid_pos=None, w
     probe cases' densities, notes/heldout.md), one dp deeper when the point just above that top
     holds a particle of ``lid_pos`` (a boundary: the lid rule of :func:`_tallest_fluid_column`);
     the particles of ``wet_pos`` (floating bodies) continue a run as fluid does, as for hswl;
-    3: the depth below the highest fluid particle.
+    free-drawn particles stand for the lattice points they hold (:func:`_grid_cells`), and a
+    free-drawn fluid particle keeps ``rhop0``; 3: the depth below the highest fluid particle.
     ``rho = rhop0 (1 + rhop0 g depth / B)^(1/gamma)``, the inverse of Tait's equation.
     """
     gz = -c.gravity[2]
@@ -647,28 +648,39 @@ def _initial_density(c: Constants, lat: Lattice, pos, mode: int, lid_pos=None, w
     if mode == 3:
         top = np.full(len(pos), pos[:, 2].max())
     else:
+        # runs over the lattice points the wet particles stand for (a free-drawn particle: the
+        # points it holds, as for hswl); each particle takes the run of its nearest point
         nf = len(pos)
-        if wet_pos is not None and len(wet_pos):
-            pos = np.concatenate([pos, np.asarray(wet_pos, float)])
-        ijk = np.round((pos - lat.pmin) / lat.dp).astype(np.int64)
-        order = np.lexsort((ijk[:, 2], ijk[:, 1], ijk[:, 0]))
-        s = ijk[order]
+        allwet = pos if wet_pos is None or not len(wet_pos) else np.concatenate([pos, np.asarray(wet_pos, float)])
+        plane2d = lat.dim == 2
+        s = _grid_cells(allwet, lat.dp, lat.pmin, plane2d)
+        s = s[np.lexsort((s[:, 2], s[:, 1], s[:, 0]))]
         start = np.ones(len(s), dtype=bool)
         start[1:] = (s[1:, 0] != s[:-1, 0]) | (s[1:, 1] != s[:-1, 1]) | (s[1:, 2] > s[:-1, 2] + 1)
         run = np.cumsum(start) - 1
-        tops = np.full(run[-1] + 1 if len(run) else 0, -np.inf)
-        np.maximum.at(tops, run, pos[order, 2])
-        if lid_pos is not None and len(lid_pos) and len(s):
-            last = np.append(np.flatnonzero(start)[1:], len(s)) - 1
-            bijk = np.round((np.asarray(lid_pos, float) - lat.pmin) / lat.dp).astype(np.int64)
-            low = np.minimum(s.min(axis=0), bijk.min(axis=0))
-            span = np.maximum(s.max(axis=0), bijk.max(axis=0)) - low + 2
-            key = lambda a: ((a[:, 0] - low[0]) * span[1] + (a[:, 1] - low[1])) * span[2] + (a[:, 2] - low[2])  # noqa: E731
-            lid = np.isin(key(s[last] + np.array([0, 0, 1])), key(bijk))
-            tops = tops + np.where(lid, lat.dp, 0.0)
-        top = np.empty(len(pos))
-        top[order] = tops[run]
-        pos, top = pos[:nf], top[:nf]
+        last = np.append(np.flatnonzero(start)[1:], len(s)) - 1
+        topk = s[last, 2].astype(np.float64)
+        low = s.min(axis=0)
+        cells = [s]
+        bijk = None
+        if lid_pos is not None and len(lid_pos):
+            bijk = _grid_cells(np.asarray(lid_pos, float), lat.dp, lat.pmin, plane2d)
+            cells.append(bijk)
+        own = np.floor((pos - lat.pmin) / lat.dp + 0.5).astype(np.int64)
+        cells.append(own)
+        low = np.min([x.min(axis=0) for x in cells], axis=0)
+        span = np.max([x.max(axis=0) for x in cells], axis=0) - low + 2
+        key = lambda a: ((a[:, 0] - low[0]) * span[1] + (a[:, 1] - low[1])) * span[2] + (a[:, 2] - low[2])  # noqa: E731
+        if bijk is not None:
+            topk = topk + np.isin(key(s[last] + np.array([0, 0, 1])), key(bijk))
+        ks = key(s)                                   # sorted: s is in (x, y, z) order, and so is the key
+        at = np.clip(np.searchsorted(ks, key(own)), 0, len(ks) - 1)
+        found = ks[at] == key(own)
+        top = np.where(found, lat.pmin[2] + topk[run[at]] * lat.dp, pos[:, 2])
+        # a free-drawn (off-lattice) fluid particle keeps rhop0 (GenCase: probe cases
+        # free_disc-fluid*, their densities)
+        rel = (pos - lat.pmin) / lat.dp
+        top = np.where(np.any(np.abs(rel - own) > 1e-6, axis=1), pos[:, 2], top)
     depth = np.maximum(top - pos[:, 2], 0.0)
     return c.rhop0 * np.power(1.0 + c.rhop0 * gz * depth / c.b, 1.0 / c.gamma)
 
