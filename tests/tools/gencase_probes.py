@@ -1498,6 +1498,18 @@ def fam_heldout():
             '<setmkbound mk="0" />\n' + _hbox("solid", (0.02, 0.02, 0.1), s=(0.08, 0.06, -0.06)) + "\n"
             '<setmkbound mk="1" />\n' + _hbox("solid", (0.2, 0.15, 0.02), s=(-0.08, -0.08, 0.06), layers="0,1")),
             dp=num(dp), pmin='x="-0.02" y="-0.02" z="-0.02"', pmax='x="0.22" y="0.22" z="0.22"', consts=_hconsts("0.866025")))
+    # 85-86 initial velocities: a profile (velocity2 / velocity3 with a direction), onlypos limits
+    dp = 0.01
+    tank2 = ('<setmkfluid mk="0" />\n' + _hbox("solid", (0, -1, 0), s=(0.3, 2, 0.2)) + "\n"
+             '<setmkfluid mk="1" />\n' + _hbox("solid", (0.32, -1, 0), s=(0.2, 2, 0.1)) + "\n"
+             '<setmkbound mk="0" />\n' + _hbox("bottom | left | right", (0, -1, 0), s=(0.6, 2, 0.3)))
+    add("initials-profiles", 2, dp, _hcase(_main(tank2), dp=dp, pmin=P2.format(-0.05, -0.05), pmax=P2.format(0.65, 0.35),
+        extra_casedef='<initials>\n    <velocity mkfluid="0">\n        <direction x="1" y="0" z="0.5" />\n'
+                      '        <velocity2 v="0.2" v2="1.2" z="0" z2="0.2" />\n    </velocity>\n'
+                      '    <velocity mkfluid="1">\n        <direction x="-1" y="0" z="0" />\n'
+                      '        <velocity3 v="0.1" v2="0.5" v3="0.3" z="0" z2="0.05" z3="0.1" />\n'
+                      '        <onlypos>\n            <posmin x="0.4" />\n            <posmax z="0.08" />\n        </onlypos>\n'
+                      '    </velocity>\n</initials>'))
     yield from cases
 
 
