@@ -650,7 +650,6 @@ def _initial_density(c: Constants, lat: Lattice, pos, mode: int, lid_pos=None, w
     else:
         # runs over the lattice points the wet particles stand for (a free-drawn particle: the
         # points it holds, as for hswl); each particle takes the run of its nearest point
-        nf = len(pos)
         allwet = pos if wet_pos is None or not len(wet_pos) else np.concatenate([pos, np.asarray(wet_pos, float)])
         plane2d = lat.dim == 2
         s = _grid_cells(allwet, lat.dp, lat.pmin, plane2d)
@@ -660,7 +659,6 @@ def _initial_density(c: Constants, lat: Lattice, pos, mode: int, lid_pos=None, w
         run = np.cumsum(start) - 1
         last = np.append(np.flatnonzero(start)[1:], len(s)) - 1
         topk = s[last, 2].astype(np.float64)
-        low = s.min(axis=0)
         cells = [s]
         bijk = None
         if lid_pos is not None and len(lid_pos):
