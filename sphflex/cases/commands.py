@@ -452,7 +452,10 @@ class Drawer:
         self.drawn.append((el.sourceline, el.tag, n))
 
     def _outside(self, el, lo, hi):
-        """Error when a shape's bounding box misses the domain entirely."""
+        """True (and a warning) when a shape's bounding box misses the domain entirely: GenCase
+        draws nothing for it and says nothing (probe cases heldout_matrix-shapes_2d before its
+        box was moved in, exploration cases with boxes wholly below pointmin); the caller skips
+        the shape."""
         lat = self.lat
         dom_lo = lat.pmin - 0.5 * lat.dp
         dom_hi = lat.pmin + (lat.n - 0.5) * lat.dp
@@ -461,10 +464,14 @@ class Drawer:
         if lat.dim == 2:
             lo[1], hi[1] = min(lo[1], dom_lo[1]), max(hi[1], dom_hi[1])
         if np.any(hi < dom_lo) or np.any(lo >= dom_hi):
-            raise self.r.error(
-                el, f"<{el.tag}> lies outside the domain: its extent {tuple(np.round(lo, 9))}"
-                    f"..{tuple(np.round(hi, 9))} does not meet pointmin..pointmax "
-                    f"{tuple(lat.pmin)}..{tuple(lat.pmax)}")
+            self.warnings.append(
+                f"{self.r.where(el)}: draws nothing: it lies outside the domain (its extent "
+                f"{tuple(float(v) for v in np.round(lo, 9))}..{tuple(float(v) for v in np.round(hi, 9))} does not "
+                f"meet pointmin..pointmax {tuple(float(v) for v in lat.pmin)}..{tuple(float(v) for v in lat.pmax)}; "
+                "GenCase skips it too)")
+            self.drawn.append((el.sourceline, el.tag, 0))
+            return True
+        return False
 
     # -- boxes -----------------------------------------------------------------------------
     def _box_geometry(self, el, allowed_children):
@@ -484,7 +491,11 @@ class Drawer:
 
     def _boxfill(self, el):
         bf = self.r.child(el, "boxfill")
-        text = "solid" if bf is None else self.r.text(bf).lower()
+        if bf is None:
+            # GenCase refuses the case: "Some element is missing 'boxfill'" (probe cases
+            # heldout_tilted-tank-ramp_2d)
+            raise self.r.error(el, "<drawbox> needs a <boxfill> (solid, all, or faces such as 'bottom | left')")
+        text = self.r.text(bf).lower()
         solid, faces = False, set()
         for tok in text.split("|"):
             parts = [t.strip() for t in tok.split("^")]
@@ -517,24 +528,61 @@ class Drawer:
                                     for z in (p0[2], p1[2])]))
         lo, hi = corners.min(axis=0), corners.max(axis=0)
         grow = max(0.0, max(layers)) * self.lat.dp
-        self._outside(el, lo - grow, hi + grow)
+        if self._outside(el, lo - grow, hi + grow):
+            return
         mode = self.st.mode
+        if solid and not faces and self.aligned() and mode in ("full", "solid"):
+            # a solid box whose size (or endpoint - point) is negative on an odd number of axes is
+            # turned inside out in GenCase: full mode draws its faces only (as face mode), solid
+            # mode nothing; an even number draws as usual (probe cases heldout_negative-size-solid_*;
+            # exploration boxes negative in x, y, z, xz, xy, xyz, 2-D and 3-D)
+            sw = self.tf([p1])[0] - self.tf([p0])[0]
+            if sum(1 for a in range(3) if sw[a] < 0) % 2:
+                if mode == "solid":
+                    self._emit(el, shapes._empty())
+                    return
+                mode = "face"
+        if solid and not faces and mode in ("full", "face") and layers == (0.0,) and self.aligned():
+            line = shapes.box_line_solid(self.lat, lo, hi)
+            if line is not None:
+                self._emit(el, line)
+                return
         if mode == "face" and solid:
             solid, faces = False, set(shapes.FACES)
+            # a layered solid box in face mode: the six faces of its largest layer only, as a
+            # solid box with layers is its largest grown box (probe cases heldout_face-solid-layers_*;
+            # exploration: vdp 0,1 / 0,1,2 / 1,2 / 0)
+            layers = (max(layers),)
+        lsign = [1.0, 1.0, 1.0]
+        if self.aligned() and mode != "wire":
+            # GenCase names the faces from the point: 'bottom' is the face at the point's z even
+            # when the size (or endpoint - point) is negative there (probe cases
+            # heldout_negative-size_*): swap the names on such axes
+            sw = self.tf([p1])[0] - self.tf([p0])[0]
+            other = {"left": "right", "right": "left", "front": "back", "back": "front",
+                     "bottom": "top", "top": "bottom"}
+            for a in range(3):
+                if sw[a] < 0:
+                    lsign[a] = -1.0
+            faces = {other[f] if lsign[shapes.FACE_AXIS[f][0]] < 0 else f for f in faces}
         box = None
         if self.aligned():
             if solid and mode != "wire":
-                g = max(layers) * self.lat.dp      # a solid box with layers is the largest grown box
-                box = (lo - g, hi + g)
+                # a solid box with layers is its box grown by the largest layer only (grown
+                # inwards where the size is negative: probe cases heldout_negative-size-solid_*)
+                layers = (max(layers),)
+                g = max(layers) * self.lat.dp * np.asarray(lsign)
+                box = (np.minimum(lo - g, hi + g), np.maximum(lo - g, hi + g))
             if mode == "wire":
                 cells = shapes.box_wire(self.lat, lo, hi)
             else:
                 size = self._layer_size(el, layers)
                 cells = shapes.box_aligned(self.lat, lo, hi, sorted(faces), solid,
-                                           interior_only=(mode == "solid" and solid), layers=layers, size=size)
+                                           interior_only=(mode == "solid" and solid), layers=layers, size=size,
+                                           lsign=lsign)
                 if solid and faces:
                     cells = np.union1d(cells, shapes.box_aligned(self.lat, lo, hi, sorted(faces), False,
-                                                                 layers=layers, size=size))
+                                                                 layers=layers, size=size, lsign=lsign))
         else:
             cells = self._box_rotated(el, p0, p1, solid, faces, layers)
         self._emit(el, cells, box=box)
@@ -580,10 +628,12 @@ class Drawer:
         if radius <= 0:
             raise r.error(el, "radius must be positive")
         c = self.tf(self._points(el, 1))[0]
-        self._check_rigid(el)
+        # GenCase moves the centre with the matrix and keeps the radius, under a non-uniform
+        # <scale> too (probe cases heldout_matrix-3d_3d, heldout_scaled-sphere_*)
         layers = self._layers(el)
         rmax = radius + max(max(layers), 0) * self.lat.dp + self.lat.dp
-        self._outside(el, c - rmax, c + rmax)
+        if self._outside(el, c - rmax, c + rmax):
+            return
         if self.st.free_draw:
             raise r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
         out = []
@@ -598,15 +648,9 @@ class Drawer:
             rad = radius + v * self.lat.dp
             if rad <= 0:       # GenCase refuses such a layer ("Radius cannot be less or equal to zero")
                 raise r.error(el, f"layer {v:g} leaves the sphere a radius {rad:g} <= 0")
-            out.append(shapes.sphere_lattice(self.lat, c, rad, mode))
+            half = shapes.sphere_box_half(self.st.matrix, rad, self.lat.dp)
+            out.append(shapes.sphere_lattice(self.lat, c, rad, mode, half))
         self._emit(el, shapes._union(out))
-
-    def _check_rigid(self, el):
-        m = self.st.matrix[:3, :3]
-        s = np.linalg.svd(m, compute_uv=False)
-        if not np.allclose(s, s[0], rtol=1e-9):
-            raise self.r.error(el, "rounded shapes cannot be drawn under a non-uniform <scale>")
-        return s[0]
 
     def _mask(self, el, nfaces):
         raw = el.get("mask")
@@ -644,7 +688,8 @@ class Drawer:
         mask = self._mask(el, 3)
         layers = self._layers(el)
         rmax = radius + max(max(layers), 0) * self.lat.dp + self.lat.dp
-        self._outside(el, np.minimum(p1, p2) - rmax, np.maximum(p1, p2) + rmax)
+        if self._outside(el, np.minimum(p1, p2) - rmax, np.maximum(p1, p2) + rmax):
+            return
         if self.st.free_draw:
             if layers != (0.0,):
                 raise r.error(el, "layers are not supported with free drawing")
@@ -688,7 +733,8 @@ class Drawer:
         r.check_attrs(el, ("objname",))
         r.children(el, {"point"})
         pts = self.tf(self._points(el, 3))
-        self._outside(el, pts.min(axis=0), pts.max(axis=0))
+        if self._outside(el, pts.min(axis=0), pts.max(axis=0)):
+            return
         if self.st.free_draw:
             raise r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
         if self.st.mode == "wire":        # its edges (shapes.polygon_wire; probe more_wire-hexagon_3d)
@@ -710,7 +756,8 @@ class Drawer:
         base = self.tf(pts)
         evec = self.tf([e])[0] - self.tf([[0.0, 0.0, 0.0]])[0]
         allp = np.concatenate([base, base + evec])
-        self._outside(el, allp.min(axis=0) - self.lat.dp, allp.max(axis=0) + self.lat.dp)
+        if self._outside(el, allp.min(axis=0) - self.lat.dp, allp.max(axis=0) + self.lat.dp):
+            return
         if self.st.free_draw:
             raise r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
         if self.st.mode == "wire":
@@ -733,7 +780,8 @@ class Drawer:
         if count and len(pts) != count:
             raise r.error(el, f"<{el.tag}> takes exactly {count} <point> elements, found {len(pts)}")
         pts = self.tf(pts)
-        self._outside(el, pts.min(axis=0), pts.max(axis=0))
+        if self._outside(el, pts.min(axis=0), pts.max(axis=0)):
+            return None
         if self.st.free_draw:
             raise r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
         return pts
@@ -742,10 +790,14 @@ class Drawer:
         # as a triangle of drawtriangles: its edges in draw mode wire, nothing when it has no
         # area (probe cases more_triangle-wire_3d, more_degenerate-triangle_3d)
         pts = self._faceted(el, 3)
+        if pts is None:
+            return
         self._emit(el, shapes.triangle_set(self.lat, pts[None], wire=self.st.mode == "wire"))
 
     def cmd_drawquadri(self, el):
         pts = self._faceted(el, 4)
+        if pts is None:
+            return
         if self.st.mode == "wire":        # its 4 edges, no diagonal (probe case more_wire-quadri_3d)
             self._emit(el, shapes.lines(self.lat, shapes.ring(pts)))
             return
@@ -755,10 +807,14 @@ class Drawer:
         # as one segment of drawlines (shapes.lines): a line of length zero draws nothing
         # (probe case more_degenerate-line_3d)
         pts = self._faceted(el, 2)
+        if pts is None:
+            return
         self._emit(el, shapes.lines(self.lat, pts[None]))
 
     def cmd_drawprism(self, el):
         pts = self._faceted(el, 6)
+        if pts is None:
+            return
         mode = self.st.mode
         if mode == "wire":                # its 9 edges (probe case more_wire-prism_3d)
             ends = np.concatenate([shapes.ring(pts[:3]), shapes.ring(pts[3:]), np.stack([pts[:3], pts[3:]], axis=1)])
@@ -784,7 +840,8 @@ class Drawer:
         floor_[:, 1] = 0.0
         top, base = self.tf(pts), self.tf(floor_)
         allp = np.concatenate([top, base])
-        self._outside(el, allp.min(axis=0), allp.max(axis=0))
+        if self._outside(el, allp.min(axis=0), allp.max(axis=0)):
+            return
         if mode == "wire":
             # the edges of both caps' fan triangles and between the caps, no wall diagonal
             # (probe case more_wire-beach_3d, exploration b27_beach_wire)
@@ -800,7 +857,8 @@ class Drawer:
     def _segments(self, el, pts):
         """Segments between consecutive points (:func:`shapes.lines`, after the matrix)."""
         pts = self.tf(pts)
-        self._outside(el, pts.min(axis=0), pts.max(axis=0))
+        if self._outside(el, pts.min(axis=0), pts.max(axis=0)):
+            return None
         if self.st.free_draw:
             raise self.r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
         return shapes.lines(self.lat, np.stack([pts[:-1], pts[1:]], axis=1))
@@ -812,7 +870,9 @@ class Drawer:
         r = self.r
         r.check_attrs(el, ("objname",))
         r.children(el, {"point"})
-        self._emit(el, self._segments(el, self._points(el, 2)))
+        cells = self._segments(el, self._points(el, 2))
+        if cells is not None:
+            self._emit(el, cells)
 
     def cmd_setlinebegin(self, el):
         """Where the next ``drawlineto`` starts (x, y and z required, as GenCase); the point is
@@ -828,12 +888,15 @@ class Drawer:
         end = np.array(self.r.xyz(el, required=True), float)
         begin = self.lat.pmin.copy() if self.st.line_begin is None else self.st.line_begin
         self.st.line_begin = end
-        self._emit(el, self._segments(el, np.stack([begin, end])))
+        cells = self._segments(el, np.stack([begin, end]))
+        if cells is not None:
+            self._emit(el, cells)
 
     def _triangle_list(self, el, corners):
         corners = self.tf(np.asarray(corners, float).reshape(-1, 3)).reshape(-1, 3, 3)
         allp = corners.reshape(-1, 3)
-        self._outside(el, allp.min(axis=0), allp.max(axis=0))
+        if self._outside(el, allp.min(axis=0), allp.max(axis=0)):
+            return
         if self.st.free_draw:
             raise self.r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
         self._emit(el, shapes.triangle_set(self.lat, corners, wire=self.st.mode == "wire"))
@@ -887,7 +950,8 @@ class Drawer:
         r.children(el, {"point"})
         pts = self._points(el, 4)
         pts = self.tf(pts)
-        self._outside(el, pts.min(axis=0), pts.max(axis=0))
+        if self._outside(el, pts.min(axis=0), pts.max(axis=0)):
+            return
         if self.st.free_draw:
             raise r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
         skip = {f - 1 for f in self._mask(el, len(pts))}
@@ -912,7 +976,8 @@ class Drawer:
         if not self.aligned():
             raise r.error(el, "<fillbox> under a rotation is not supported")
         p0, p1 = self.tf([p0, p1])
-        self._outside(el, np.minimum(p0, p1), np.maximum(p0, p1))
+        if self._outside(el, np.minimum(p0, p1), np.maximum(p0, p1)):
+            return
         # the points strictly inside the box's cell range (the cells of drawbox, less its faces),
         # in y too in 2-D (a box of zero width in y fills nothing): measured, fill_fillbox-small_2d
         # and exploration boxes with faces 0.3, 0.5 and 0.7 dp off a point
@@ -934,7 +999,8 @@ class Drawer:
         if len(pts) != 6:
             raise r.error(el, f"<fillprism> takes exactly 6 <point> elements, found {len(pts)}")
         pts = self.tf(pts)
-        self._outside(el, pts.min(axis=0), pts.max(axis=0))
+        if self._outside(el, pts.min(axis=0), pts.max(axis=0)):
+            return
         region = shapes.prism_interior(self.lat, pts)
         if not region.size:
             self._emit(el)
@@ -1058,7 +1124,8 @@ class Drawer:
         f1, f2 = self.tf(raw)          # the radius is not scaled (GenCase: probe exploration)
         dp = self.lat.dp
         reach = max(radius, (math.floor(radius / dp + 0.5) + shapes.ELLIPSOID_REACH) * dp) + dp
-        self._outside(el, np.minimum(f1, f2) - reach, np.maximum(f1, f2) + reach)
+        if self._outside(el, np.minimum(f1, f2) - reach, np.maximum(f1, f2) + reach):
+            return
         mode = self.st.mode
         if mode == "wire":             # GenCase draws no point of an ellipsoid in wire mode
             cells = np.empty(0, dtype=np.int64)

@@ -200,7 +200,9 @@ def load_case(path: str, dp: float | None = None, variables=None) -> Case:
     rho = np.full(len(labels), cst["rhop0"], dtype=np.float64)
     vel = np.zeros((len(labels), 3), dtype=np.float64)
     if fluid.any():
-        rho[fluid] = _initial_density(constants, lat, pos[fluid], cst["rhopgradient"])
+        floating = types == TYPE_FLOATING
+        rho[fluid] = _initial_density(constants, lat, pos[fluid], cst["rhopgradient"], pos[~fluid & ~floating],
+                                      pos[floating])
     initials = _apply_initials(r, parts.get("initials"), pos, labels, vel, rho, mkconfig, constants, lat)
     mass = np.where(fluid, massfluid, massbound).astype(np.float64)
     particles = ParticleSet(pos=pos, vel=vel, rho=rho, mass=mass, mk=labels.astype(np.int32), type=types,
@@ -632,12 +634,18 @@ def _check_flexstrucs(r, flex_el, flexstrucs, blocks, mkconfig):
                 raise CaseError(f"mkclamp={c} is itself a flexible structure", where)
 
 
-def _initial_density(c: Constants, lat: Lattice, pos, mode: int):
+def _initial_density(c: Constants, lat: Lattice, pos, mode: int, lid_pos=None, wet_pos=None):
     """Hydrostatic initial density of the fluid (``rhopgradient``).
 
-    1: ``rhop0``; 2: the water column above each particle (same lattice column, up to its top
-    fluid particle); 3: the depth below the highest fluid particle. ``rho = rhop0 (1 + rhop0 g
-    depth / B)^(1/gamma)``, the inverse of Tait's equation.
+    1: ``rhop0``; 2: the water column above each particle: in its lattice column, up to the top
+    of its unbroken run of fluid points (a void or boundary point ends the run: a fluid layer
+    under a falling drop, or under an obstacle, has its own surface; measured on the held-out
+    probe cases' densities, notes/heldout.md), one dp deeper when the point just above that top
+    holds a particle of ``lid_pos`` (a boundary: the lid rule of :func:`_tallest_fluid_column`);
+    the particles of ``wet_pos`` (floating bodies) continue a run as fluid does, as for hswl;
+    free-drawn particles stand for the lattice points they hold (:func:`_grid_cells`), and a
+    free-drawn fluid particle keeps ``rhop0``; 3: the depth below the highest fluid particle.
+    ``rho = rhop0 (1 + rhop0 g depth / B)^(1/gamma)``, the inverse of Tait's equation.
     """
     gz = -c.gravity[2]
     if mode == 1 or gz <= 0 or c.b <= 0:
@@ -646,12 +654,37 @@ def _initial_density(c: Constants, lat: Lattice, pos, mode: int):
     if mode == 3:
         top = np.full(len(pos), pos[:, 2].max())
     else:
-        ij = np.round((pos[:, :2] - lat.pmin[:2]) / lat.dp).astype(np.int64)
-        key = ij[:, 0] * (int(ij[:, 1].max()) + 1 if len(ij) else 1) + ij[:, 1]
-        uk, inv = np.unique(key, return_inverse=True)
-        tops = np.full(len(uk), -np.inf)
-        np.maximum.at(tops, inv, pos[:, 2])
-        top = tops[inv]
+        # runs over the lattice points the wet particles stand for (a free-drawn particle: the
+        # points it holds, as for hswl); each particle takes the run of its nearest point
+        allwet = pos if wet_pos is None or not len(wet_pos) else np.concatenate([pos, np.asarray(wet_pos, float)])
+        plane2d = lat.dim == 2
+        s = _grid_cells(allwet, lat.dp, lat.pmin, plane2d)
+        s = s[np.lexsort((s[:, 2], s[:, 1], s[:, 0]))]
+        start = np.ones(len(s), dtype=bool)
+        start[1:] = (s[1:, 0] != s[:-1, 0]) | (s[1:, 1] != s[:-1, 1]) | (s[1:, 2] > s[:-1, 2] + 1)
+        run = np.cumsum(start) - 1
+        last = np.append(np.flatnonzero(start)[1:], len(s)) - 1
+        topk = s[last, 2].astype(np.float64)
+        cells = [s]
+        bijk = None
+        if lid_pos is not None and len(lid_pos):
+            bijk = _grid_cells(np.asarray(lid_pos, float), lat.dp, lat.pmin, plane2d)
+            cells.append(bijk)
+        own = np.floor((pos - lat.pmin) / lat.dp + 0.5).astype(np.int64)
+        cells.append(own)
+        low = np.min([x.min(axis=0) for x in cells], axis=0)
+        span = np.max([x.max(axis=0) for x in cells], axis=0) - low + 2
+        key = lambda a: ((a[:, 0] - low[0]) * span[1] + (a[:, 1] - low[1])) * span[2] + (a[:, 2] - low[2])  # noqa: E731
+        if bijk is not None:
+            topk = topk + np.isin(key(s[last] + np.array([0, 0, 1])), key(bijk))
+        ks = key(s)                                   # sorted: s is in (x, y, z) order, and so is the key
+        at = np.clip(np.searchsorted(ks, key(own)), 0, len(ks) - 1)
+        found = ks[at] == key(own)
+        top = np.where(found, lat.pmin[2] + topk[run[at]] * lat.dp, pos[:, 2])
+        # a free-drawn (off-lattice) fluid particle keeps rhop0 (GenCase: probe cases
+        # free_disc-fluid*, their densities)
+        rel = (pos - lat.pmin) / lat.dp
+        top = np.where(np.any(np.abs(rel - own) > 1e-6, axis=1), pos[:, 2], top)
     depth = np.maximum(top - pos[:, 2], 0.0)
     return c.rhop0 * np.power(1.0 + c.rhop0 * gz * depth / c.b, 1.0 / c.gamma)
 

@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from .lattice import EPS, FREE_CONFLICT, Lattice, cell_of, check_count
+from .lattice import EPS, FREE_CONFLICT, Lattice, cell_of, check_count, face_cell
 
 FACES = ("bottom", "top", "left", "right", "front", "back")
 # face -> (axis, side) with side 0 = the lower limit, 1 = the upper limit
@@ -32,7 +32,8 @@ def _empty():
     return np.empty(0, dtype=np.int64)
 
 
-def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=False, layers=(0.0,), size=None):
+def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=False, layers=(0.0,), size=None,
+                lsign=(1.0, 1.0, 1.0)):
     """Cells of an axis-aligned box ``[pmin, pmax]``.
 
     ``solid``: all cells of the box (grown by each layer offset); otherwise, for every layer,
@@ -42,6 +43,9 @@ def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=Fals
     ``interior_only``: the solid box without its outer cell layer (draw mode ``solid``).
     ``size``: the box's size as the case gives it (``pmax - pmin`` when None): a layer's upper
     faces are computed from it as GenCase does (:func:`_layer_limits`).
+    ``lsign``: per axis, -1 where the case's size (or endpoint - point) is negative: GenCase moves a
+    layer's faces from the point by ``-v dp`` and from the far end by ``+v dp`` along the signed
+    size, so there the layers of the faces grow inwards (probe cases heldout_negative-size_*).
     """
     pmin = np.asarray(pmin, float)
     pmax = np.asarray(pmax, float)
@@ -49,6 +53,8 @@ def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=Fals
     out = []
     for v in layers:
         glo, ghi = _layer_limits(pmin, pmax, size, v, lat.dp)
+        if any(x < 0 for x in lsign) and v != 0:
+            glo, ghi = _layer_limits(pmin, pmax, size, v * np.asarray(lsign, float), lat.dp)
         if solid:
             lo, hi = [], []
             for a in range(3):
@@ -75,8 +81,16 @@ def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=Fals
                 gmax[axis] = ghi[axis]
             else:
                 gmin[axis] = glo[axis]
+        # a face one lattice plane thin along exactly one of the two axes it spans (a segment,
+        # not a rectangle nor a point) draws nothing: the left face of a 2-D box drawn with
+        # y = 0 and size y = 0, the front face of a 3-D plate of size z = 0 (probe cases
+        # heldout_flat-y_2d, heldout_thin-plates_*; exploration cases of notes/heldout.md)
+        flat = [_range(lat, gmin[a], gmax[a], a) for a in range(3)]
+        flat = [l_ == h_ for l_, h_ in flat]
         for face in faces:
             axis, side = FACE_AXIS[face]
+            if sum(flat[a] for a in range(3) if a != axis) == 1:
+                continue
             lo, hi = [], []
             for a in range(3):
                 if a == axis:
@@ -90,6 +104,27 @@ def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=Fals
     return _union(out)
 
 
+def box_line_solid(lat: Lattice, pmin, pmax):
+    """A solid box (full or face draw mode) one lattice plane thin on exactly two axes, a line of
+    points: GenCase draws its two end points when it runs along x or y, nothing when it runs
+    along z (exploration cases of notes/heldout.md, 2-D and 3-D; probe cases
+    heldout_thin-plates_*). None for any other box (drawn as usual)."""
+    rng = [_range(lat, pmin[a], pmax[a], a) for a in range(3)]
+    flat = [l_ == h_ for l_, h_ in rng]
+    if sum(flat) != 2:
+        return None
+    axis = flat.index(False)
+    if axis == 2:
+        return _empty()
+    out = []
+    for end in rng[axis]:
+        lo = [l_ for l_, _ in rng]
+        hi = [h_ for _, h_ in rng]
+        lo[axis] = hi[axis] = end
+        out.append(_block(lat, lo, hi))
+    return _union(out)
+
+
 def _layer_limits(pmin, pmax, size, v: float, dp: float):
     """The limits of a box grown by the layer offset ``v * dp``, in GenCase's arithmetic: the
     point moves by ``-v dp`` and the size grows by ``2 v dp``, the upper limit being their sum
@@ -97,7 +132,7 @@ def _layer_limits(pmin, pmax, size, v: float, dp: float):
     ``layers_top-half_3d_dp0.01`` probe case (0.06 + 0.005 is a tie that GenCase puts on the
     lower plane) and 123 single-face tie decisions measured (notes/cmds.md), where
     ``pmax + v dp`` gets 7 wrong. ``v = 0`` keeps ``pmin`` and ``pmax``."""
-    if v == 0:
+    if np.all(np.asarray(v) == 0):
         return pmin, pmax
     lo = pmin - v * dp
     return lo, lo + (size + 2 * v * dp)
@@ -238,8 +273,8 @@ def box_wire(lat: Lattice, pmin, pmax):
 
 
 def _range(lat: Lattice, a: float, b: float, axis: int):
-    lo = int(cell_of((min(a, b) - lat.pmin[axis]) / lat.dp))
-    hi = int(cell_of((max(a, b) - lat.pmin[axis]) / lat.dp))
+    lo = int(face_cell((min(a, b) - lat.pmin[axis]) / lat.dp))
+    hi = int(face_cell((max(a, b) - lat.pmin[axis]) / lat.dp))
     return lo, hi
 
 
@@ -327,9 +362,11 @@ def nearest_point(lat: Lattice, pos):
     return (np.sign(c) * np.floor(np.abs(c) + 0.5)).astype(np.int64)
 
 
-def sphere_lattice(lat: Lattice, center, radius: float, mode="full"):
+def sphere_lattice(lat: Lattice, center, radius: float, mode="full", half=None):
     """GenCase's sphere of ``radius`` about ``center`` in draw mode ``mode`` (``full``, ``face``
-    (also each layer of a layered sphere) or ``solid``): see :data:`SPHERE_REACH`."""
+    (also each layer of a layered sphere) or ``solid``): see :data:`SPHERE_REACH`. ``half``: the
+    half extents (x, y, z) of the box GenCase keeps the points in, about the exact ``center``
+    (see :func:`sphere_box_half`); None keeps them all."""
     span = 2.0 * radius / lat.dp + 5.0
     check_count(span ** lat.dim if span < 1e100 else math.inf, "the sphere")
     k0 = nearest_point(lat, center)
@@ -355,8 +392,26 @@ def sphere_lattice(lat: Lattice, center, radius: float, mode="full"):
     if inner is not None and inner > 0:
         keep &= d2 > inner * inner
     ijk = k0[None, :] + off[keep]
+    if half is not None:
+        c = (np.asarray(center, float) - lat.pmin) / lat.dp
+        h = np.asarray(half, float) / lat.dp
+        lo, hi = np.floor(c - h + 0.5), np.floor(c + h + 0.5)
+        axes = (0, 2) if lat.dim == 2 else (0, 1, 2)
+        for a in axes:
+            ijk = ijk[(ijk[:, a] >= lo[a]) & (ijk[:, a] <= hi[a])]
     ijk = ijk[lat.inside(ijk)]
     return np.unique(lat.linear(ijk))
+
+
+def sphere_box_half(matrix, radius: float, dp: float):
+    """The half extents of the box GenCase keeps a sphere's points in: the sphere's own box
+    (centre +- radius) carried by the linear part of the draw matrix, plus one dp on each axis.
+    It cuts the sphere's caps only under a <scale> below 1 (measured on exploration cases with
+    z scales 0.3 to 0.75 and radii 4.37 and 6.1 dp: a cap survives up to floor(s r / dp + 1.5)
+    dp from the centre, the offset's fitting interval [1.47, 1.56); probe cases
+    heldout_scaled-sphere_*)."""
+    m = np.abs(np.asarray(matrix, float)[:3, :3])
+    return radius * m.sum(axis=1) + dp
 
 
 #: GenCase's cylinders, measured on the ``cyl`` probe cases and on oblique, off-lattice exploration
