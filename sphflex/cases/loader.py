@@ -572,7 +572,9 @@ def _make_blocks(r, canvas, labels, mkconfig, motions, floatings, flexstrucs, po
         else:
             kinds.append((0, mk, "fixed", mkb, None))
     kinds.sort()
-    # lattice points come first in z, y, x order; free points after, ordered the same way
+    # GenCase's particle order (its ids): lattice points first, z varying fastest, then y, x
+    # slowest (measured on the 1,000 probe cases: every block without free points); free points
+    # after them, ordered the same way
     n_lat = len(canvas.labels)
     key_z = np.round(pos[:, 2] / canvas.lat.dp, 6)
     key_y = np.round(pos[:, 1] / canvas.lat.dp, 6)
@@ -581,7 +583,7 @@ def _make_blocks(r, canvas, labels, mkconfig, motions, floatings, flexstrucs, po
     blocks, order, begin = [], [], 0
     for _, mk, kind, mkb, mkf in kinds:
         idx = np.nonzero(labels == mk)[0]
-        sub = np.lexsort((key_x[idx], key_y[idx], key_z[idx], is_free[idx]))
+        sub = np.lexsort((key_z[idx], key_y[idx], key_x[idx], is_free[idx]))
         idx = idx[sub]
         order.append(idx)
         blocks.append(Block(mk=mk, kind=kind, begin=begin, count=len(idx), mkbound=mkb, mkfluid=mkf,

@@ -1825,14 +1825,33 @@ def case_geometry(xml):
     return (2 if pmin[1] == pmax[1] else 3), float(d.get("dp")), pmin
 
 
+def order_of(on, idx):
+    """How a block's particles are ordered (``on``: on-lattice mask, ``idx``: lattice indices, in
+    the block's order): ``"x-slowest"`` when its lattice points run with z fastest, then y, x
+    slowest (GenCase's order), ``"z-slowest"`` for the reverse, else ``"other"``; and whether every
+    free (off-lattice) point comes after the lattice points."""
+    lat = np.asarray(idx, np.int64)[on]
+    seq = np.arange(len(lat))
+    if np.array_equal(np.lexsort((lat[:, 2], lat[:, 1], lat[:, 0])), seq):
+        kind = "x-slowest"
+    elif np.array_equal(np.lexsort((lat[:, 0], lat[:, 1], lat[:, 2])), seq):
+        kind = "z-slowest"
+    else:
+        kind = "other"
+    on = np.asarray(on, bool)
+    return kind, bool(np.all(on[:on.sum()]))
+
+
 def encode_reference(xml, pos, blocks, consts):
     dim, dp, pmin = case_geometry(xml)
     out_blocks = []
     for b in blocks:
         p = pos[b["begin"]:b["begin"] + b["count"]]
         on, idx = lattice_split(p, pmin, dp, dim)
+        kind, free_last = order_of(on, idx)
         out_blocks.append({**b, "runs": encode_runs(idx[on]),
-                           "free": np.asarray(p[~on], np.float32).round(7).tolist()})
+                           "free": np.asarray(p[~on], np.float32).round(7).tolist(),
+                           "order": kind, "free_last": free_last})
     return {"xml": xml, "dim": dim, "dp": dp, "pointmin": pmin, "blocks": out_blocks, "constants": consts}
 
 
@@ -1917,6 +1936,15 @@ def compare_case(entry, workdir):
     want_blocks = [(b["mk"], b["type"], b["count"]) for b in entry["blocks"]]
     res["blocks"] = got_blocks == want_blocks
     res["got_blocks"], res["want_blocks"] = got_blocks, want_blocks
+    # the order of the particles within each block (particle ids), where GenCase's is a lattice
+    # order (blocks holding free points are written in drawing order: not compared)
+    res["order"] = []
+    if res["blocks"]:
+        for b, want in zip(case.blocks, entry["blocks"]):
+            sl = slice(b.begin, b.begin + b.count)
+            kind, free_last = order_of(on[sl], idx[sl])
+            if want.get("order", "other") != "other" and (kind, free_last) != (want["order"], want["free_last"]):
+                res["order"].append(f"mk {b.mk}: sphflex {kind}, GenCase {want['order']}")
     c = case.constants
     for k in CONST_KEYS:
         want, got = entry["constants"][k], float(getattr(c, k))
@@ -1926,7 +1954,8 @@ def compare_case(entry, workdir):
         res["constants"].append(f"gravity: sphflex {list(c.gravity)}, GenCase {entry['constants']['gravity']}")
     if (c.dim == 2) != entry["constants"]["data2d"]:
         res["constants"].append(f"dim: sphflex {c.dim}, GenCase data2d={entry['constants']['data2d']}")
-    res["ok"] = res["missing"] == res["extra"] == res["wrong"] == 0 and res["blocks"] and not res["constants"]
+    res["ok"] = (res["missing"] == res["extra"] == res["wrong"] == 0 and res["blocks"] and not res["constants"]
+                 and not res["order"])
     return res
 
 
@@ -2003,6 +2032,8 @@ def describe(res):
         bits.append(f"blocks {res['got_blocks']} vs GenCase {res['want_blocks']}")
     if res["constants"]:
         bits.append("constants " + "; ".join(res["constants"]))
+    if res.get("order"):
+        bits.append("particle order " + "; ".join(res["order"]))
     return "mismatch: " + ", ".join(bits)
 
 
