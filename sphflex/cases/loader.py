@@ -254,8 +254,11 @@ def _grid_cells(pos, dp, origin, plane2d):
     if plane2d:
         offs = offs[offs[:, 1] == 0]
     cand = (ijk[free][:, None, :] + offs[None, :, :]).reshape(-1, 3)
-    d, _ = cKDTree(rel[free]).query(cand.astype(np.float64))
-    out = np.concatenate([ijk[~free], cand[d < FREE_CONFLICT]])
+    # the distance in metres from the lattice point pointmin + k dp: in lattice units, points at
+    # exactly 0.75 dp (free_disc-over-box_2d_dp0.008: 3 column tops under the disc's rim) come out
+    # at 0.7500000000000036 and are not held, where GenCase holds them
+    d, _ = cKDTree(pos[free]).query(origin + cand.astype(np.float64) * dp)
+    out = np.concatenate([ijk[~free], cand[d < FREE_CONFLICT * dp]])
     # unique rows through one integer key per point (np.unique(axis=0) is slow on millions)
     low = out.min(axis=0)
     span = out.max(axis=0) - low + 1

@@ -1729,6 +1729,8 @@ def _bi4_array(data, name):
         return np.frombuffer(data, "<f8", count * 3, pos).reshape(count, 3).copy()
     if tp == 22:
         return np.frombuffer(data, "<f4", count * 3, pos).reshape(count, 3).astype(float)
+    if tp == 11:
+        return np.frombuffer(data, "<f4", count, pos).astype(float)
     raise ValueError(f"array {name}: type {tp} not read")
 
 
@@ -1740,8 +1742,9 @@ def read_gencase(outdir, case="Case"):
     vals = _bi4_values(data)
     idp = _bi4_array(data, "Idp")
     pos = _bi4_array(data, "Posd")
+    rho = _bi4_array(data, "Rhop")
     order = np.argsort(idp, kind="stable")
-    idp, pos = idp[order], pos[order]
+    idp, pos, rho = idp[order], pos[order], rho[order]
     tree = etree.parse(os.path.join(outdir, case + ".xml"))
     parts = tree.find(".//execution/particles")
     blocks = []
@@ -1767,6 +1770,7 @@ def read_gencase(outdir, case="Case"):
     consts["data2d"] = d2 is not None and d2.get("value") == "true"
     if len(idp) != sum(b["count"] for b in blocks) or not np.array_equal(idp, np.arange(len(idp))):
         raise ValueError("GenCase's .bi4 ids do not match its particle blocks")
+    consts["_rho"] = rho          # taken out by encode_reference (per-block density multisets)
     return pos, blocks, consts
 
 
@@ -1842,8 +1846,25 @@ def order_of(on, idx):
     return kind, bool(np.all(on[:on.sum()]))
 
 
+def density_multiset(rho):
+    """A block's initial densities as sorted ``[value, count]`` pairs of float32 values (compact:
+    the water column gives one value per depth); None when any is not finite (GenCase writes NaN
+    when b = 0)."""
+    rho = np.asarray(rho, np.float32)
+    if not np.all(np.isfinite(rho)):
+        return None
+    vals, counts = np.unique(rho, return_counts=True)
+    return [[float(v), int(c)] for v, c in zip(vals, counts)]
+
+
+def _expand(ms):
+    return np.repeat(np.array([v for v, _ in ms], float), [c for _, c in ms])
+
+
 def encode_reference(xml, pos, blocks, consts):
     dim, dp, pmin = case_geometry(xml)
+    consts = dict(consts)
+    rho = consts.pop("_rho", None)
     out_blocks = []
     for b in blocks:
         p = pos[b["begin"]:b["begin"] + b["count"]]
@@ -1851,7 +1872,8 @@ def encode_reference(xml, pos, blocks, consts):
         kind, free_last = order_of(on, idx)
         out_blocks.append({**b, "runs": encode_runs(idx[on]),
                            "free": np.asarray(p[~on], np.float32).round(7).tolist(),
-                           "order": kind, "free_last": free_last})
+                           "order": kind, "free_last": free_last,
+                           "rho": None if rho is None else density_multiset(rho[b["begin"]:b["begin"] + b["count"]])})
     return {"xml": xml, "dim": dim, "dp": dp, "pointmin": pmin, "blocks": out_blocks, "constants": consts}
 
 
@@ -1954,8 +1976,21 @@ def compare_case(entry, workdir):
         res["constants"].append(f"gravity: sphflex {list(c.gravity)}, GenCase {entry['constants']['gravity']}")
     if (c.dim == 2) != entry["constants"]["data2d"]:
         res["constants"].append(f"dim: sphflex {c.dim}, GenCase data2d={entry['constants']['data2d']}")
+    # initial densities, as multisets per block (float32, 2e-6 relative): GenCase v5.0.185 always
+    # uses the water column (rhopgradient 2), so cases giving another rhopgradient are not compared
+    res["density"] = []
+    grad = re.search(r'<rhopgradient\s+value="([^"]*)"', entry["xml"])
+    if res["blocks"] and (grad is None or grad.group(1).strip() == "2"):
+        for b, want in zip(case.blocks, entry["blocks"]):
+            if want.get("rho") is None:
+                continue
+            got = np.sort(np.asarray(ps.rho[b.begin:b.begin + b.count], np.float32).astype(float))
+            ref = _expand(want["rho"])
+            if len(got) != len(ref) or (len(got) and np.max(np.abs(got / ref - 1)) > 2e-6):
+                worst = np.max(np.abs(got / ref - 1)) if len(got) == len(ref) else float("nan")
+                res["density"].append(f"mk {b.mk}: densities differ (max rel {worst:.2g})")
     res["ok"] = (res["missing"] == res["extra"] == res["wrong"] == 0 and res["blocks"] and not res["constants"]
-                 and not res["order"])
+                 and not res["order"] and not res["density"])
     return res
 
 
@@ -2034,6 +2069,8 @@ def describe(res):
         bits.append("constants " + "; ".join(res["constants"]))
     if res.get("order"):
         bits.append("particle order " + "; ".join(res["order"]))
+    if res.get("density"):
+        bits.append("; ".join(res["density"]))
     return "mismatch: " + ", ".join(bits)
 
 
