@@ -1117,14 +1117,21 @@ def pyramid(lat: Lattice, pts, skip=(), mode="full", masked=None):
     """GenCase's ``drawpyramid``: point 0 is the apex, points 1.. the base polygon (measured on
     the probe cases ``more_pyramid*``):
 
-    * surface: the base triangulated as :func:`fan` and one wall triangle (apex, B_i, B_i+1)
-      per base edge, the last back to B_0, all with snapped vertices; ``skip`` (GenCase's
-      ``mask``) leaves out parts: 0 the base, 1 + i the wall from B_i;
+    * surface: the base triangulated and one wall triangle (apex, B_i, B_i+1) per base edge, the
+      last back to B_0, all with snapped vertices; ``skip`` (GenCase's ``mask``) leaves out
+      parts: 0 the base, 1 + i the wall from B_i. A base whose snapped points are coplanar is
+      triangulated as :func:`fan` (any triangulation gives the same cells); a non-planar one by
+      :func:`_pyramid_base` (smallest vertex angle first: fits probe more_pyramid-nonplanar_3d and
+      8 of 11 exploration bases, notes/pyr.md; GenCase's own rule is not fully known);
     * inside: only when no ``mask`` is given (``masked``, default: ``skip`` not empty; a mask bit
       beyond the last wall draws every part but still leaves the pyramid unfilled) and the base's normal (right hand, in the order of
       its points) points towards the apex; the lattice points strictly inside one of the
       tetrahedra (apex, base triangle) (:func:`_tetra_inside`: points on the base plane and on
-      the walls are out, but for GenCase's rounding);
+      the walls are out, but for GenCase's rounding); when the snapped base is not planar, also
+      each tetrahedron's inner faces (apex, B_i, B_j) on a base diagonal, drawn as triangles, only
+      their cells strictly on the apex's side of that tetrahedron's base triangle (probe
+      more_pyramid-nonplanar_3d, exploration np/c5/tilt4 in solid mode: 0 off; a planar base has
+      no such band: more_pyramid-solid-pentagon_3d);
     * draw modes: ``full`` surface and inside, ``face`` the surface, ``solid`` the inside alone
       (the surface is not taken away, unlike drawprism; a masked pyramid draws its surface, a
       reversed one nothing), ``wire`` the edges of the walls and of the base fanned from B_0
@@ -1140,7 +1147,9 @@ def pyramid(lat: Lattice, pts, skip=(), mode="full", masked=None):
         wl = [np.stack([p[0], p[1 + i], p[1 + (i + 1) % m]]) for i in range(m) if 1 + i not in skip]
         segs = [t[[i, (i + 1) % 3]] for t in wl + base0 for i in range(3)]
         return lines(lat, np.stack(segs)) if segs else _empty()
-    base = list(fan(kb, p[1:])) if 0 not in skip else []
+    planar = np.linalg.matrix_rank(kb[1:] - kb[0]) < 3
+    order = _fan_order(kb, p[1:]) if planar else _pyramid_base(p[1:])
+    base = [kb[list(t)] for t in order] if 0 not in skip else []
     tris = walls + base
     skin = triangles(lat, np.stack(tris)) if tris else _empty()
     nrm = np.sum(np.cross(kb, np.roll(kb, -1, axis=0)), axis=0)
@@ -1155,10 +1164,74 @@ def pyramid(lat: Lattice, pts, skip=(), mode="full", masked=None):
         for lin in _tri_blocks(lat, lo, hi, 0.0):
             q = lat.unlinear(lin).astype(np.float64)
             ok = np.zeros(len(q), bool)
-            for t in base:
-                ok |= _tetra_inside(lat, np.stack([apex, t[0], t[1], t[2]]), q)
+            for t in order:
+                ok |= _tetra_inside(lat, np.stack([apex, kb[t[0]], kb[t[1]], kb[t[2]]]), q)
             out.append(lin[ok])
+        # each tetrahedron draws its inner faces (apex, B_i, B_j), a diagonal B_i-B_j of the base,
+        # keeping the cells strictly on the apex's side of its own base triangle's plane
+        for t in (() if planar else order):
+            for a, b in ((t[0], t[1]), (t[1], t[2]), (t[2], t[0])):
+                if (b - a) % m in (1, m - 1):
+                    continue
+                il = triangles(lat, np.stack([apex, kb[a], kb[b]])[None])
+                if not len(il):
+                    continue
+                qq = lat.unlinear(il).astype(np.float64)
+                bt = [kb[j] for j in t]
+                sgn = np.sign(_plane_side(lat, bt[0], bt[1], bt[2], apex[None])[0])
+                out.append(il[sgn * _plane_side(lat, bt[0], bt[1], bt[2], qq) > 0])
     return _union(out)
+
+
+def _fan_order(k, exact):
+    """The index triples of :func:`fan`'s triangles of the polygon ``k`` (snapped; ``exact``
+    unsnapped)."""
+    rows = {tuple(v): i for i, v in reversed(list(enumerate(np.asarray(k, float).tolist())))}
+    return [tuple(rows[tuple(v)] for v in t.tolist()) for t in fan(k, exact)]
+
+
+def _pyramid_base(ex):
+    """The triangles (index triples) of a drawpyramid's base polygon ``ex`` (M, 3; unsnapped):
+    ear clipping, the ear with the smallest angle at its vertex cut first (the earliest on a tie);
+    an ear is a vertex whose triangle with its two neighbours turns the polygon's way (in the plane
+    of the polygon's largest projection) and holds no other vertex."""
+    ex = np.asarray(ex, float)
+    nrm = np.sum(np.cross(ex, np.roll(ex, -1, axis=0)), axis=0)
+    drop = int(np.argmax(np.abs(nrm)))
+    u, w = [a for a in range(3) if a != drop]
+    sign = 1.0 if nrm[drop] >= 0 else -1.0
+    if drop == 1:
+        sign = -sign
+    q = ex[:, [u, w]] * np.array([1.0, sign])
+
+    def turn(a, b, c):
+        return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+
+    idx = list(range(len(ex)))
+    tris = []
+    while len(idx) > 3:
+        m = len(idx)
+        best, best_key = None, None
+        for j in range(m):
+            i, l = idx[j - 1], idx[(j + 1) % m]
+            a, b, c = q[i], q[idx[j]], q[l]
+            if turn(a, b, c) <= 0:
+                continue
+            if any(turn(a, b, q[o]) >= 0 and turn(b, c, q[o]) >= 0 and turn(c, a, q[o]) >= 0
+                   for o in idx if o not in (i, idx[j], l)):
+                continue
+            e1, e2 = ex[i] - ex[idx[j]], ex[l] - ex[idx[j]]
+            cosv = (e1 @ e2) / (np.linalg.norm(e1) * np.linalg.norm(e2))
+            key = math.acos(min(1.0, max(-1.0, cosv)))
+            if best is None or key < best_key - 1e-12:
+                best, best_key = j, key
+        if best is None:
+            break
+        tris.append((idx[best - 1], idx[best], idx[(best + 1) % m]))
+        del idx[best]
+    for t in range(1, len(idx) - 1):
+        tris.append((idx[0], idx[t], idx[t + 1]))
+    return tris
 
 #: GenCase's ellipsoid (``drawellipsoid``): the two points are its foci and ``radius`` the sum of
 #: the distances from a point of its surface to them (so its semi-axis along the foci is

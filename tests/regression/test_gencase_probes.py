@@ -27,12 +27,6 @@ CASES = REFERENCE["cases"]
 KNOWN_MISMATCHES = {
     "polygon_pentagon_2d_dp0.01":
         "a point exactly 0.6 dp from a snapped triangle's edge (in its plane), float noise: missing 1, extra 0, wrong 0",
-    "more_pyramid-nonplanar_3d_dp0.008":
-        "a pyramid whose snapped base is not planar: GenCase's base triangles and fill are not known: missing 8, extra 125, wrong 0",
-    "more_pyramid-nonplanar_3d_dp0.01":
-        "a pyramid whose snapped base is not planar: GenCase's base triangles and fill are not known: missing 4, extra 52, wrong 0",
-    "more_pyramid-nonplanar_3d_dp0.0137":
-        "a pyramid whose snapped base is not planar: GenCase's base triangles and fill are not known: missing 4, extra 22, wrong 0",
 }
 
 
