@@ -1121,8 +1121,9 @@ def pyramid(lat: Lattice, pts, skip=(), mode="full", masked=None):
       last back to B_0, all with snapped vertices; ``skip`` (GenCase's ``mask``) leaves out
       parts: 0 the base, 1 + i the wall from B_i. A base whose snapped points are coplanar is
       triangulated as :func:`fan` (any triangulation gives the same cells); a non-planar one by
-      :func:`_pyramid_base` (smallest vertex angle first: fits probe more_pyramid-nonplanar_3d and
-      8 of 11 exploration bases, notes/pyr.md; GenCase's own rule is not fully known);
+      :func:`_pyramid_base` (smallest vertex angle of the snapped base first: fits probes
+      more_pyramid-nonplanar_3d and more_pyramid-concave-nonplanar_3d and 7 of 11 exploration
+      bases at dp 0.01, notes/pyr.md; GenCase's own rule is not known);
     * inside: only when no ``mask`` is given (``masked``, default: ``skip`` not empty; a mask bit
       beyond the last wall draws every part but still leaves the pyramid unfilled) and the base's normal (right hand, in the order of
       its points) points towards the apex; the lattice points strictly inside one of the
@@ -1148,7 +1149,7 @@ def pyramid(lat: Lattice, pts, skip=(), mode="full", masked=None):
         segs = [t[[i, (i + 1) % 3]] for t in wl + base0 for i in range(3)]
         return lines(lat, np.stack(segs)) if segs else _empty()
     planar = np.linalg.matrix_rank(kb[1:] - kb[0]) < 3
-    order = _fan_order(kb, p[1:]) if planar else _pyramid_base(p[1:])
+    order = _fan_order(kb, p[1:]) if planar else _pyramid_base(kb)
     base = [kb[list(t)] for t in order] if 0 not in skip else []
     tris = walls + base
     skin = triangles(lat, np.stack(tris)) if tris else _empty()
@@ -1191,7 +1192,7 @@ def _fan_order(k, exact):
 
 
 def _pyramid_base(ex):
-    """The triangles (index triples) of a drawpyramid's base polygon ``ex`` (M, 3; unsnapped):
+    """The triangles (index triples) of a drawpyramid's base polygon ``ex`` (M, 3; snapped):
     ear clipping, the ear with the smallest angle at its vertex cut first (the earliest on a tie);
     an ear is a vertex whose triangle with its two neighbours turns the polygon's way (in the plane
     of the polygon's largest projection) and holds no other vertex."""

@@ -830,6 +830,8 @@ def fam_more():
     quad_off = [(0.0512, 0.0634, 0.1523), (0.0033, 0.0021, 0.0044), (0.1517, 0.0234, 0.0044),
                 (0.1426, 0.1537, 0.0044), (0.0219, 0.1613, 0.0044)]
     nonplanar = [tet[3], tet[0], tet[1], (0.14, 0.15, 0.0), tet[2]]
+    concave_np = [(0.06, 0.07, 0.16), (0.0, 0.0, 0.01), (0.15, 0.02, 0.0), (0.06, 0.04, 0.02), (0.13, 0.15, 0.0),
+                  (0.01, 0.12, 0.02)]
     fan5 = [(0.02, 0.02, 0.03), (0.15, 0.03, 0.01), (0.13, 0.09, 0.06), (0.08, 0.14, 0.1), (0.01, 0.12, 0.12)]
     strip6 = [(0.0, 0.02, 0.0), (0.01, 0.12, 0.02), (0.07, 0.01, 0.05), (0.08, 0.13, 0.06), (0.15, 0.02, 0.1),
               (0.14, 0.14, 0.12)]
@@ -862,6 +864,7 @@ def fam_more():
         "pyramid-wire-pentagon": wire + points_el("drawpyramid", pent),
         "pyramid-quad-off": points_el("drawpyramid", quad_off),
         "pyramid-nonplanar": points_el("drawpyramid", nonplanar),
+        "pyramid-concave-nonplanar": points_el("drawpyramid", concave_np),
         "triangle-wire": wire + points_el("drawtriangle", tet[:3]),
         "degenerate-triangle": points_el("drawtriangle", [(0.0, 0.01, 0.02), (0.05, 0.01, 0.02), (0.1, 0.01, 0.02)]),
         "degenerate-line": points_el("drawline", [poly[1], poly[1]]),
