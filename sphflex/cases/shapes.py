@@ -1119,8 +1119,8 @@ def pyramid(lat: Lattice, pts, skip=(), mode="full", masked=None):
 
     * surface: the base triangulated and one wall triangle (apex, B_i, B_i+1) per base edge, the
       last back to B_0, all with snapped vertices; ``skip`` (GenCase's ``mask``) leaves out
-      parts: 0 the base, 1 + i the wall from B_i. A base whose snapped points are coplanar is
-      triangulated as :func:`fan` (any triangulation gives the same cells); a non-planar one by
+      parts: 0 the base, 1 + i the wall from B_i. A flat convex base (:func:`_flat_convex`, on
+      the points as given) is triangulated as :func:`fan`; any other base by
       :func:`_pyramid_base` (smallest vertex angle of the snapped base first: fits probes
       more_pyramid-nonplanar_3d and more_pyramid-concave-nonplanar_3d and 7 of 11 exploration
       bases at dp 0.01, notes/pyr.md; GenCase's own rule is not known);
@@ -1128,11 +1128,13 @@ def pyramid(lat: Lattice, pts, skip=(), mode="full", masked=None):
       beyond the last wall draws every part but still leaves the pyramid unfilled) and the base's normal (right hand, in the order of
       its points) points towards the apex; the lattice points strictly inside one of the
       tetrahedra (apex, base triangle) (:func:`_tetra_inside`: points on the base plane and on
-      the walls are out, but for GenCase's rounding); when the snapped base is not planar, also
+      the walls are out, but for GenCase's rounding); a flat convex base instead gives one solid,
+      the points strictly inside the wall planes and the plane of the snapped B_0, B_1, B_2
+      (exploration e4_tp, notes/pyr.md); any other base (not flat, or concave), also
       each tetrahedron's inner faces (apex, B_i, B_j) on a base diagonal, drawn as triangles, only
       their cells strictly on the apex's side of that tetrahedron's base triangle (probe
-      more_pyramid-nonplanar_3d, exploration np/c5/tilt4 in solid mode: 0 off; a planar base has
-      no such band: more_pyramid-solid-pentagon_3d);
+      more_pyramid-nonplanar_3d, exploration np/c5/tilt4/cp/sp in solid mode: 0 off but float
+      ties; a flat convex base has no such band: more_pyramid-solid-pentagon_3d);
     * draw modes: ``full`` surface and inside, ``face`` the surface, ``solid`` the inside alone
       (the surface is not taken away, unlike drawprism; a masked pyramid draws its surface, a
       reversed one nothing), ``wire`` the edges of the walls and of the base fanned from B_0
@@ -1148,7 +1150,7 @@ def pyramid(lat: Lattice, pts, skip=(), mode="full", masked=None):
         wl = [np.stack([p[0], p[1 + i], p[1 + (i + 1) % m]]) for i in range(m) if 1 + i not in skip]
         segs = [t[[i, (i + 1) % 3]] for t in wl + base0 for i in range(3)]
         return lines(lat, np.stack(segs)) if segs else _empty()
-    planar = np.linalg.matrix_rank(kb[1:] - kb[0]) < 3
+    planar = _flat_convex(p[1:])
     order = _fan_order(kb, p[1:]) if planar else _pyramid_base(kb)
     base = [kb[list(t)] for t in order] if 0 not in skip else []
     tris = walls + base
@@ -1162,11 +1164,23 @@ def pyramid(lat: Lattice, pts, skip=(), mode="full", masked=None):
     if fill:
         lo = np.minimum(kb.min(axis=0), apex)
         hi = np.maximum(kb.max(axis=0), apex)
+        # a flat convex base: one solid, strictly inside the wall planes and the plane of the
+        # snapped B_0, B_1, B_2 (exploration e4_tp: a tilted flat base whose snapped points are not
+        # coplanar, 0 off; the planes of the other three corners 22-70 off)
+        centre = np.concatenate([apex[None], kb]).mean(axis=0)
+        one = planar and m > 3 and np.any(np.cross(kb[1] - kb[0], kb[2] - kb[0]) != 0)
+        planes = [(apex, kb[i], kb[(i + 1) % m], centre) for i in range(m)] + [(kb[0], kb[1], kb[2], apex)]
         for lin in _tri_blocks(lat, lo, hi, 0.0):
             q = lat.unlinear(lin).astype(np.float64)
-            ok = np.zeros(len(q), bool)
-            for t in order:
-                ok |= _tetra_inside(lat, np.stack([apex, kb[t[0]], kb[t[1]], kb[t[2]]]), q)
+            if one:
+                ok = np.ones(len(q), bool)
+                for a, b, c, o in planes:
+                    sgn = np.sign(_plane_side(lat, a, b, c, o[None])[0])
+                    ok &= sgn * _plane_side(lat, a, b, c, q) > 0
+            else:
+                ok = np.zeros(len(q), bool)
+                for t in order:
+                    ok |= _tetra_inside(lat, np.stack([apex, kb[t[0]], kb[t[1]], kb[t[2]]]), q)
             out.append(lin[ok])
         # each tetrahedron draws its inner faces (apex, B_i, B_j), a diagonal B_i-B_j of the base,
         # keeping the cells strictly on the apex's side of its own base triangle's plane
@@ -1182,6 +1196,23 @@ def pyramid(lat: Lattice, pts, skip=(), mode="full", masked=None):
                 sgn = np.sign(_plane_side(lat, bt[0], bt[1], bt[2], apex[None])[0])
                 out.append(il[sgn * _plane_side(lat, bt[0], bt[1], bt[2], qq) > 0])
     return _union(out)
+
+
+def _flat_convex(ex, tol=1e-5):
+    """Whether the polygon ``ex`` (M, 3; unsnapped) is planar (every point within ``tol`` times
+    its size of the plane of Newell's normal through the mean) and convex (every vertex turns the
+    same way about that normal)."""
+    ex = np.asarray(ex, float)
+    nrm = np.sum(np.cross(ex, np.roll(ex, -1, axis=0)), axis=0)
+    size = float(np.max(np.ptp(ex, axis=0)))
+    ln = float(np.linalg.norm(nrm))
+    if ln == 0 or size == 0:
+        return True
+    n = nrm / ln
+    if np.max(np.abs((ex - ex.mean(axis=0)) @ n)) > tol * size:
+        return False
+    turns = np.cross(ex - np.roll(ex, 1, axis=0), np.roll(ex, -1, axis=0) - ex) @ n
+    return bool(np.all(turns > 0))
 
 
 def _fan_order(k, exact):
