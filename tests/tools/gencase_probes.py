@@ -832,6 +832,9 @@ def fam_more():
     nonplanar = [tet[3], tet[0], tet[1], (0.14, 0.15, 0.0), tet[2]]
     concave_np = [(0.06, 0.07, 0.16), (0.0, 0.0, 0.01), (0.15, 0.02, 0.0), (0.06, 0.04, 0.02), (0.13, 0.15, 0.0),
                   (0.01, 0.12, 0.02)]
+    # a flat base on the tilted plane z = 0.02 + 0.3 x + 0.2 y whose snapped points are not coplanar
+    tilted = [(0.06, 0.05, 0.19), (0.003, 0.004, 0.0217), (0.153, 0.012, 0.0683), (0.147, 0.148, 0.0937),
+              (0.011, 0.137, 0.0507)]
     fan5 = [(0.02, 0.02, 0.03), (0.15, 0.03, 0.01), (0.13, 0.09, 0.06), (0.08, 0.14, 0.1), (0.01, 0.12, 0.12)]
     strip6 = [(0.0, 0.02, 0.0), (0.01, 0.12, 0.02), (0.07, 0.01, 0.05), (0.08, 0.13, 0.06), (0.15, 0.02, 0.1),
               (0.14, 0.14, 0.12)]
@@ -865,6 +868,7 @@ def fam_more():
         "pyramid-quad-off": points_el("drawpyramid", quad_off),
         "pyramid-nonplanar": points_el("drawpyramid", nonplanar),
         "pyramid-concave-nonplanar": points_el("drawpyramid", concave_np),
+        "pyramid-solid-tilted": solid + points_el("drawpyramid", tilted),
         "triangle-wire": wire + points_el("drawtriangle", tet[:3]),
         "degenerate-triangle": points_el("drawtriangle", [(0.0, 0.01, 0.02), (0.05, 0.01, 0.02), (0.1, 0.01, 0.02)]),
         "degenerate-line": points_el("drawline", [poly[1], poly[1]]),
