@@ -956,6 +956,12 @@ class Drawer:
             raise r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
         skip = {f - 1 for f in self._mask(el, len(pts))}
         masked = (el.get("mask") or "").strip() not in ("", "0")
+        if not shapes._flat_convex(pts[1:]):
+            # measured for flat convex bases; for the others the split of the base was fitted on 2
+            # probe and 11 exploration bases and reproduces 7 of the 11 (docs/gencase-conventions.md)
+            self.warnings.append(f"{r.where(el)}: the base is not flat and convex: GenCase's split of such a base "
+                                 "is only partly known, the particles may differ from GenCase's by a few points "
+                                 "(a flat convex base, or several pyramids, are drawn exactly)")
         self._emit(el, shapes.pyramid(self.lat, pts, skip, self.st.mode, masked=masked))
 
     # -- fills -----------------------------------------------------------------------------

@@ -166,6 +166,16 @@ def test_pyramid_mask_and_modes(case_file):
     assert (11, 11, 11) not in face and (11, 11, 10) in face
 
 
+def test_pyramid_base_not_flat_and_convex_warns(case_file):
+    # a flat convex base is drawn by the measured rule, silently; a base whose points are not in
+    # one plane is drawn by the partly known split, with a warning (docs/gencase-conventions.md)
+    apex, flat = (0.1, 0.1, 0.25), [(0.0, 0.0, 0.0), (0.2, 0.0, 0.0), (0.2, 0.2, 0.0), (0.0, 0.2, 0.0)]
+    assert load_case(case_file(B + pts("drawpyramid", [apex] + flat), **P3)).warnings == ()
+    bent = flat[:2] + [(0.2, 0.2, 0.05)] + flat[3:]
+    w = load_case(case_file(B + pts("drawpyramid", [apex] + bent), **P3)).warnings
+    assert len(w) == 1 and "the base is not flat and convex" in w[0]
+
+
 def test_pyramid_needs_four_points(case_file):
     with pytest.raises(CaseError, match="at least 4"):
         load_case(case_file(B + pts("drawpyramid", PYR[:3]), **P3))
