@@ -455,6 +455,7 @@ def fam_matrix():
             "rotate30-layers-neg": rot30 + box("bottom | left | right", *sp, layers="-1,0"),
             "rotate30-layers-solid": rot30 + box("solid", *sp, layers="1"),
             "rotate30-layers-all": rot30 + box("all", *sp, layers="0,1"),
+            "rotate30-layers-solid-face": '<setdrawmode mode="face" />\n' + rot30 + box("solid", *sp, layers="0,1"),
             "matrixreset": '<move x="0.5" y="0" z="0.5" />\n<matrixreset />\n<setmkbound mk="0" />\n'
                            + box("solid", *sp),
             "matrixsave-load": '<move x="0.02" y="0" z="0.01" />\n<matrixsave />\n<move x="0.1" y="0" z="0.1" />\n'
@@ -471,6 +472,9 @@ def fam_matrix():
                              '<setmkbound mk="0" />\n' + box("solid", *sp3),
             "rotatex45-faces": '<move x="0.02" y="0.05" z="0.02" />\n<rotate ang="45" x="1" y="0" z="0" />\n'
                                '<setmkbound mk="0" />\n' + box("all", *sp3),
+            "rotatez30-layers-solid-face": '<setdrawmode mode="face" />\n<move x="0.05" y="0.02" z="0.03" />\n'
+                                           '<rotate ang="30" x="0" y="0" z="1" />\n<setmkbound mk="0" />\n'
+                                           + box("solid", *sp3, layers="0,1"),
             "rotatez30-layers-faces": '<move x="0.05" y="0.02" z="0.03" />\n<rotate ang="30" x="0" y="0" z="1" />\n'
                                       '<setmkbound mk="0" />\n' + box("bottom | left | right | front | back", *sp3,
                                                                        layers="0,1"),
