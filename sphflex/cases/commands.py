@@ -424,7 +424,7 @@ class Drawer:
             if p.endswith("*"):
                 # 'v*': GenCase draws the same points as for 'v' (boxes of every fill and draw
                 # mode, spheres, cylinders, extrusions: probe cases refused_layers-star and the
-                # exploration of notes/cmds.md); the mark only concerns its shape output
+                # exploration of docs/gencase-conventions.md); the mark only concerns its shape output
                 p = p[:-1].strip()
             vals.append(self.r.value(lay, p, "layer offset"))
         return tuple(vals)

@@ -645,7 +645,7 @@ def _initial_density(c: Constants, lat: Lattice, pos, mode: int, lid_pos=None, w
     1: ``rhop0``; 2: the water column above each particle: in its lattice column, up to the top
     of its unbroken run of fluid points (a void or boundary point ends the run: a fluid layer
     under a falling drop, or under an obstacle, has its own surface; measured on the held-out
-    probe cases' densities, notes/heldout.md), one dp deeper when the point just above that top
+    probe cases' densities, docs/gencase-conventions.md), one dp deeper when the point just above that top
     holds a particle of ``lid_pos`` (a boundary: the lid rule of :func:`_tallest_fluid_column`);
     the particles of ``wet_pos`` (floating bodies) continue a run as fluid does, as for hswl;
     free-drawn particles stand for the lattice points they hold (:func:`_grid_cells`), and a

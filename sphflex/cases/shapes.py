@@ -84,7 +84,7 @@ def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=Fals
         # a face one lattice plane thin along exactly one of the two axes it spans (a segment,
         # not a rectangle nor a point) draws nothing: the left face of a 2-D box drawn with
         # y = 0 and size y = 0, the front face of a 3-D plate of size z = 0 (probe cases
-        # heldout_flat-y_2d, heldout_thin-plates_*; exploration cases of notes/heldout.md)
+        # heldout_flat-y_2d, heldout_thin-plates_*; exploration cases of docs/gencase-conventions.md)
         flat = [_range(lat, gmin[a], gmax[a], a) for a in range(3)]
         flat = [l_ == h_ for l_, h_ in flat]
         for face in faces:
@@ -107,7 +107,7 @@ def box_aligned(lat: Lattice, pmin, pmax, faces, solid: bool, interior_only=Fals
 def box_line_solid(lat: Lattice, pmin, pmax):
     """A solid box (full or face draw mode) one lattice plane thin on exactly two axes, a line of
     points: GenCase draws its two end points when it runs along x or y, nothing when it runs
-    along z (exploration cases of notes/heldout.md, 2-D and 3-D; probe cases
+    along z (exploration cases of docs/gencase-conventions.md, 2-D and 3-D; probe cases
     heldout_thin-plates_*). None for any other box (drawn as usual)."""
     rng = [_range(lat, pmin[a], pmax[a], a) for a in range(3)]
     flat = [l_ == h_ for l_, h_ in rng]
@@ -130,7 +130,7 @@ def _layer_limits(pmin, pmax, size, v: float, dp: float):
     point moves by ``-v dp`` and the size grows by ``2 v dp``, the upper limit being their sum
     in double precision. This decides its half-dp ties: the 'top' layer vdp 0.5 of the
     ``layers_top-half_3d_dp0.01`` probe case (0.06 + 0.005 is a tie that GenCase puts on the
-    lower plane) and 123 single-face tie decisions measured (notes/cmds.md), where
+    lower plane) and 123 single-face tie decisions measured (docs/gencase-conventions.md), where
     ``pmax + v dp`` gets 7 wrong. ``v = 0`` keeps ``pmin`` and ``pmax``."""
     if np.all(np.asarray(v) == 0):
         return pmin, pmax
@@ -831,7 +831,7 @@ BOX_QUADS = {"bottom": (1, 3, 2, 0), "top": (5, 7, 6, 4), "front": (1, 5, 4, 0),
 #: corners 1, 2, 5 and 6 (the diagonal from (xmax, ymin) to (xmin, ymax) of the bottom and top
 #: faces, as for the aligned box: box_inner_wall_cells): the bottom triangles of each, as corner
 #: indices (the top ones are the same + 4). Measured on polygon_turned-box-solid_3d, the
-#: matrix_rotate* probe cases and 70 random turned boxes (exploration, /work/notes/poly2.md).
+#: matrix_rotate* probe cases and 70 random turned boxes (exploration, docs/gencase-conventions.md).
 BOX_PRISMS = ((0, 1, 2), (1, 3, 2))
 
 
@@ -1123,14 +1123,14 @@ def pyramid(lat: Lattice, pts, skip=(), mode="full", masked=None):
       the points as given) is triangulated as :func:`fan`; any other base by
       :func:`_pyramid_base` (smallest vertex angle of the snapped base first: fits probes
       more_pyramid-nonplanar_3d and more_pyramid-concave-nonplanar_3d and 7 of 11 exploration
-      bases at dp 0.01, notes/pyr.md; GenCase's own rule is not known);
+      bases at dp 0.01, docs/gencase-conventions.md; GenCase's own rule is not known);
     * inside: only when no ``mask`` is given (``masked``, default: ``skip`` not empty; a mask bit
       beyond the last wall draws every part but still leaves the pyramid unfilled) and the base's normal (right hand, in the order of
       its points) points towards the apex; the lattice points strictly inside one of the
       tetrahedra (apex, base triangle) (:func:`_tetra_inside`: points on the base plane and on
       the walls are out, but for GenCase's rounding); a flat convex base instead gives one solid,
       the points strictly inside the wall planes and the plane of the snapped B_0, B_1, B_2
-      (exploration e4_tp, notes/pyr.md); any other base (not flat, or concave), also
+      (exploration e4_tp, docs/gencase-conventions.md); any other base (not flat, or concave), also
       each tetrahedron's inner faces (apex, B_i, B_j) on a base diagonal, drawn as triangles, only
       their cells strictly on the apex's side of that tetrahedron's base triangle (probe
       more_pyramid-nonplanar_3d, exploration np/c5/tilt4/cp/sp in solid mode: 0 off but float
@@ -1274,7 +1274,7 @@ def _pyramid_base(ex):
 #: R - ELLIPSOID_INNER < S < R + ELLIPSOID_REACH (inner values in [0.5969, 0.6064) fit); solid mode,
 #: S <= r with the exact radius r, in metres (GenCase's float-noise ties at S = r are reproduced
 #: with positions pointmin + k dp and Euclidean norms in double precision). Measured on the
-#: ``ellipsoid_*`` probe cases and about 70 exploration cases (notes/cmds.md).
+#: ``ellipsoid_*`` probe cases and about 70 exploration cases (docs/gencase-conventions.md).
 ELLIPSOID_REACH = 0.6
 ELLIPSOID_INNER = 0.6
 

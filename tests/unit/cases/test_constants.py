@@ -118,7 +118,7 @@ def test_water_column_runs_and_lids(case_file):
     # rhopgradient 2: the depth runs to the top of the particle's own unbroken run of fluid in its
     # lattice column (a drop above a layer does not deepen it), one dp more under a boundary point
     # (a lid), and through floating bodies (GenCase v5.0.185, held-out probe cases' densities and
-    # CaseRollingTankHanging: notes/heldout.md)
+    # CaseRollingTankHanging: docs/gencase-conventions.md)
     cmds = ('<setmkfluid mk="0" />'
             '<drawbox><boxfill>solid</boxfill><point x="0" y="-1" z="0" /><size x="2" y="2" z="0.5" /></drawbox>'
             '<drawbox><boxfill>solid</boxfill><point x="0" y="-1" z="1" /><size x="0.5" y="2" z="0.5" /></drawbox>'

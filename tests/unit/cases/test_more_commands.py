@@ -2,7 +2,7 @@
 setmknext*, text variables and printf on small hand-checked cases.
 
 The rules are GenCase v5.0's as measured (probe family ``more`` of tests/tools/gencase_probes.py
-and the exploration cases of notes/more.md). The cases use dp = 0.1 with pointmin (-1, 0, -1)
+and the exploration cases of docs/gencase-conventions.md). The cases use dp = 0.1 with pointmin (-1, 0, -1)
 (2-D) or (-1, -1, -1) (3-D), so lattice index k sits at -1 + 0.1 k; each starts with
 ``<setdrawmode mode="full" />``.
 """

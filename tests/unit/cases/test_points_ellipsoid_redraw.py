@@ -1,7 +1,7 @@
 """drawpoint(s), drawellipsoid, redraw, redrawbox and the '*' layer form on small hand-checked cases.
 
 The rules are GenCase v5.0's as measured (probe cases ``refused_*`` of docs/gencase-probes.md and
-the exploration cases of notes/cmds.md). The cases use dp = 0.1 with pointmin (-1, 0, -1), so
+the exploration cases of docs/gencase-conventions.md). The cases use dp = 0.1 with pointmin (-1, 0, -1), so
 lattice index k sits at -1 + 0.1 k; each starts with ``<setdrawmode mode="full" />``.
 """
 import numpy as np
