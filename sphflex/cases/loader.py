@@ -286,25 +286,39 @@ def _tallest_fluid_column(pos, bound_pos, dp, origin, dim=3):
     when one of its points is within 0.731 dp of the point over the box's top, not at 0.768 dp."""
     if not len(pos):
         return 0.0
+    _, _, bottom, top, _ = _wet_runs(pos, bound_pos, dp, origin, dim == 2)
+    return float((top - bottom).max() * dp)
+
+
+def _cell_key(*arrays):
+    """One integer per lattice point, the same for equal points of any of ``arrays`` (N, 3) and
+    ordered as (x, y, z): for membership tests and searches on sets of lattice points."""
+    low = np.min([a.min(axis=0) for a in arrays if len(a)], axis=0)
+    span = np.max([a.max(axis=0) for a in arrays if len(a)], axis=0) - low + 2
+    return lambda a: ((a[:, 0] - low[0]) * span[1] + (a[:, 1] - low[1])) * span[2] + (a[:, 2] - low[2])
+
+
+def _wet_runs(wet_pos, lid_pos, dp, origin, plane2d, extra=()):
+    """GenCase's vertical runs of wet points (fluid, floating) in each lattice column, over the
+    lattice points the particles stand for (:func:`_grid_cells`): returns the points sorted as
+    (x, y, z), the run of each, each run's bottom and top in lattice units along z (the top one
+    higher when the point just above it holds a particle of ``lid_pos``, a boundary lid) and the
+    :func:`_cell_key` of these points, ``extra`` lattice points (the caller's lookups) covered too."""
     origin = np.asarray(origin, dtype=np.float64)
-    ijk = _grid_cells(pos, dp, origin, dim == 2)
-    order = np.lexsort((ijk[:, 2], ijk[:, 1], ijk[:, 0]))
-    ijk = ijk[order]
-    start = np.ones(len(ijk), dtype=bool)
-    start[1:] = ((ijk[1:, 0] != ijk[:-1, 0]) | (ijk[1:, 1] != ijk[:-1, 1])
-                 | (ijk[1:, 2] != ijk[:-1, 2] + 1))
+    s = _grid_cells(wet_pos, dp, origin, plane2d)
+    s = s[np.lexsort((s[:, 2], s[:, 1], s[:, 0]))]
+    start = np.ones(len(s), dtype=bool)
+    start[1:] = (s[1:, 0] != s[:-1, 0]) | (s[1:, 1] != s[:-1, 1]) | (s[1:, 2] != s[:-1, 2] + 1)
+    run = np.cumsum(start) - 1
     first = np.flatnonzero(start)
-    last = np.append(first[1:], len(ijk)) - 1
-    cells = (ijk[last, 2] - ijk[first, 2]).astype(np.float64)
-    if len(bound_pos):
-        bijk = _grid_cells(bound_pos, dp, origin, dim == 2)
-        low = np.minimum(ijk.min(axis=0), bijk.min(axis=0))
-        ijk, bijk = ijk - low, bijk - low
-        span = np.maximum(ijk.max(axis=0), bijk.max(axis=0)) + 2
-        key = lambda a: (a[:, 0] * span[1] + a[:, 1]) * span[2] + a[:, 2]   # noqa: E731
-        above = ijk[last] + np.array([0, 0, 1])
-        cells = np.where(np.isin(key(above), key(bijk)), cells + 1, cells)
-    return float(cells.max() * dp)
+    last = np.append(first[1:], len(s)) - 1
+    bottom = s[first, 2].astype(np.float64)
+    top = s[last, 2].astype(np.float64)
+    lids = _grid_cells(np.asarray(lid_pos, float), dp, origin, plane2d) if len(lid_pos) else np.zeros((0, 3), np.int64)
+    key = _cell_key(s, lids, *extra)
+    if len(lids):
+        top = top + np.isin(key(s[last] + np.array([0, 0, 1])), key(lids))
+    return s, run, bottom, top, key
 
 
 CONSTANT_TAGS = {"lattice", "gravity", "rhop0", "rhopgradient", "hswl", "gamma", "speedsystem",
@@ -660,28 +674,11 @@ def _initial_density(c: Constants, lat: Lattice, pos, mode: int, lid_pos=None, w
         top = np.full(len(pos), pos[:, 2].max())
     else:
         # runs over the lattice points the wet particles stand for (a free-drawn particle: the
-        # points it holds, as for hswl); each particle takes the run of its nearest point
+        # points it holds, as for hswl); each particle takes the run of its own point
         allwet = pos if wet_pos is None or not len(wet_pos) else np.concatenate([pos, np.asarray(wet_pos, float)])
-        plane2d = lat.dim == 2
-        s = _grid_cells(allwet, lat.dp, lat.pmin, plane2d)
-        s = s[np.lexsort((s[:, 2], s[:, 1], s[:, 0]))]
-        start = np.ones(len(s), dtype=bool)
-        start[1:] = (s[1:, 0] != s[:-1, 0]) | (s[1:, 1] != s[:-1, 1]) | (s[1:, 2] > s[:-1, 2] + 1)
-        run = np.cumsum(start) - 1
-        last = np.append(np.flatnonzero(start)[1:], len(s)) - 1
-        topk = s[last, 2].astype(np.float64)
-        cells = [s]
-        bijk = None
-        if lid_pos is not None and len(lid_pos):
-            bijk = _grid_cells(np.asarray(lid_pos, float), lat.dp, lat.pmin, plane2d)
-            cells.append(bijk)
+        lids = np.zeros((0, 3)) if lid_pos is None else lid_pos
         own = np.floor((pos - lat.pmin) / lat.dp + 0.5).astype(np.int64)
-        cells.append(own)
-        low = np.min([x.min(axis=0) for x in cells], axis=0)
-        span = np.max([x.max(axis=0) for x in cells], axis=0) - low + 2
-        key = lambda a: ((a[:, 0] - low[0]) * span[1] + (a[:, 1] - low[1])) * span[2] + (a[:, 2] - low[2])  # noqa: E731
-        if bijk is not None:
-            topk = topk + np.isin(key(s[last] + np.array([0, 0, 1])), key(bijk))
+        s, run, _, topk, key = _wet_runs(allwet, lids, lat.dp, lat.pmin, lat.dim == 2, extra=(own,))
         ks = key(s)                                   # sorted: s is in (x, y, z) order, and so is the key
         at = np.clip(np.searchsorted(ks, key(own)), 0, len(ks) - 1)
         found = ks[at] == key(own)

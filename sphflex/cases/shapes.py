@@ -687,19 +687,13 @@ def mesh_inside(lat: Lattice, tris):
     return _union(out)
 
 
-def fan(k, exact=None):
-    """Triangles of a polygon's snapped vertices ``k`` (M, 3) by ear clipping as GenCase: of the
-    ears (a vertex whose triangle with its two neighbours turns the polygon's way and holds no
-    other vertex), the one whose triangle has the smallest area, measured on the unsnapped
-    vertices ``exact`` (default ``k``), is cut off first (the earliest on a tie), and so on.
-    Measured on non-planar polygons and beach caps (probe cases polygon_nonplanar-pentagon_3d,
-    polygon_nonplanar-hexagon_3d, polygon_beach*); a concave polygon is not filled across its
-    notch (polygon_concave_2d). The turning is judged in the plane of the polygon's largest
-    projection."""
-    k = np.asarray(k, float)
-    if len(k) < 3:
-        return np.stack([k[0], k[-1], k[-1]])[None]
-    ex = k if exact is None else np.asarray(exact, float)
+def _ear_clip(ex, rank, better):
+    """Index triples of the polygon ``ex`` (M, 3) cut by ear clipping: of the ears (a vertex whose
+    triangle with its two neighbours turns the polygon's way, in the plane of its largest
+    projection, and holds no other vertex) the one of lowest ``rank(i, j, l)`` (``better(a, b)``:
+    a ranks before b) is cut first, the earliest on a tie; what is left when no ear is found
+    (degenerate) is fanned from its first vertex."""
+    ex = np.asarray(ex, float)
     # Newell's normal: the plane to work in
     nrm = np.sum(np.cross(ex, np.roll(ex, -1, axis=0)), axis=0)
     drop = int(np.argmax(np.abs(nrm)))
@@ -712,11 +706,11 @@ def fan(k, exact=None):
     def turn(a, b, c):
         return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
 
-    idx = list(range(len(k)))
+    idx = list(range(len(ex)))
     tris = []
     while len(idx) > 3:
         m = len(idx)
-        best, best_area = None, None
+        best, best_key = None, None
         for j in range(m):
             i, l = idx[j - 1], idx[(j + 1) % m]
             a, b, c = q[i], q[idx[j]], q[l]
@@ -725,17 +719,38 @@ def fan(k, exact=None):
             if any(turn(a, b, q[o]) >= 0 and turn(b, c, q[o]) >= 0 and turn(c, a, q[o]) >= 0
                    for o in idx if o not in (i, idx[j], l)):
                 continue
-            area = np.linalg.norm(np.cross(ex[idx[j]] - ex[i], ex[l] - ex[i]))
-            if best is None or area < best_area * (1 - 1e-12):
-                best, best_area = j, area
-        if best is None:                       # degenerate: the fan of what is left
+            key = rank(i, idx[j], l)
+            if best is None or better(key, best_key):
+                best, best_key = j, key
+        if best is None:
             break
-        i, l = idx[best - 1], idx[(best + 1) % m]
-        tris.append(np.stack([k[i], k[idx[best]], k[l]]))
+        tris.append((idx[best - 1], idx[best], idx[(best + 1) % m]))
         del idx[best]
     for t in range(1, len(idx) - 1):
-        tris.append(np.stack([k[idx[0]], k[idx[t]], k[idx[t + 1]]]))
-    return np.stack(tris)
+        tris.append((idx[0], idx[t], idx[t + 1]))
+    return tris
+
+
+def _area_ears(k, exact=None):
+    """:func:`fan`'s index triples: the ear of smallest area, measured on ``exact`` (default ``k``)."""
+    ex = np.asarray(k if exact is None else exact, float)
+    return _ear_clip(ex, lambda i, j, l: np.linalg.norm(np.cross(ex[j] - ex[i], ex[l] - ex[i])),
+                     lambda a, b: a < b * (1 - 1e-12))
+
+
+def fan(k, exact=None):
+    """Triangles of a polygon's snapped vertices ``k`` (M, 3) by ear clipping as GenCase: of the
+    ears (a vertex whose triangle with its two neighbours turns the polygon's way and holds no
+    other vertex), the one whose triangle has the smallest area, measured on the unsnapped
+    vertices ``exact`` (default ``k``), is cut off first (the earliest on a tie), and so on.
+    Measured on non-planar polygons and beach caps (probe cases polygon_nonplanar-pentagon_3d,
+    polygon_nonplanar-hexagon_3d, polygon_beach*); a concave polygon is not filled across its
+    notch (polygon_concave_2d). The turning is judged in the plane of the polygon's largest
+    projection."""
+    k = np.asarray(k, float)
+    if len(k) < 3:
+        return np.stack([k[0], k[-1], k[-1]])[None]
+    return np.stack([k[list(t)] for t in _area_ears(k, exact)])
 
 
 def polygon(lat: Lattice, vertices):
@@ -1151,7 +1166,7 @@ def pyramid(lat: Lattice, pts, skip=(), mode="full", masked=None):
         segs = [t[[i, (i + 1) % 3]] for t in wl + base0 for i in range(3)]
         return lines(lat, np.stack(segs)) if segs else _empty()
     planar = _flat_convex(p[1:])
-    order = _fan_order(kb, p[1:]) if planar else _pyramid_base(kb)
+    order = _area_ears(kb, p[1:]) if planar else _pyramid_base(kb)
     base = [kb[list(t)] for t in order] if 0 not in skip else []
     tris = walls + base
     skin = triangles(lat, np.stack(tris)) if tris else _empty()
@@ -1215,55 +1230,18 @@ def _flat_convex(ex, tol=1e-5):
     return bool(np.all(turns > 0))
 
 
-def _fan_order(k, exact):
-    """The index triples of :func:`fan`'s triangles of the polygon ``k`` (snapped; ``exact``
-    unsnapped)."""
-    rows = {tuple(v): i for i, v in reversed(list(enumerate(np.asarray(k, float).tolist())))}
-    return [tuple(rows[tuple(v)] for v in t.tolist()) for t in fan(k, exact)]
-
-
 def _pyramid_base(ex):
     """The triangles (index triples) of a drawpyramid's base polygon ``ex`` (M, 3; snapped):
-    ear clipping, the ear with the smallest angle at its vertex cut first (the earliest on a tie);
-    an ear is a vertex whose triangle with its two neighbours turns the polygon's way (in the plane
-    of the polygon's largest projection) and holds no other vertex."""
+    ear clipping (:func:`_ear_clip`), the ear with the smallest angle at its vertex cut first."""
     ex = np.asarray(ex, float)
-    nrm = np.sum(np.cross(ex, np.roll(ex, -1, axis=0)), axis=0)
-    drop = int(np.argmax(np.abs(nrm)))
-    u, w = [a for a in range(3) if a != drop]
-    sign = 1.0 if nrm[drop] >= 0 else -1.0
-    if drop == 1:
-        sign = -sign
-    q = ex[:, [u, w]] * np.array([1.0, sign])
 
-    def turn(a, b, c):
-        return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+    def angle(i, j, l):
+        e1, e2 = ex[i] - ex[j], ex[l] - ex[j]
+        cosv = (e1 @ e2) / (np.linalg.norm(e1) * np.linalg.norm(e2))
+        return math.acos(min(1.0, max(-1.0, cosv)))
 
-    idx = list(range(len(ex)))
-    tris = []
-    while len(idx) > 3:
-        m = len(idx)
-        best, best_key = None, None
-        for j in range(m):
-            i, l = idx[j - 1], idx[(j + 1) % m]
-            a, b, c = q[i], q[idx[j]], q[l]
-            if turn(a, b, c) <= 0:
-                continue
-            if any(turn(a, b, q[o]) >= 0 and turn(b, c, q[o]) >= 0 and turn(c, a, q[o]) >= 0
-                   for o in idx if o not in (i, idx[j], l)):
-                continue
-            e1, e2 = ex[i] - ex[idx[j]], ex[l] - ex[idx[j]]
-            cosv = (e1 @ e2) / (np.linalg.norm(e1) * np.linalg.norm(e2))
-            key = math.acos(min(1.0, max(-1.0, cosv)))
-            if best is None or key < best_key - 1e-12:
-                best, best_key = j, key
-        if best is None:
-            break
-        tris.append((idx[best - 1], idx[best], idx[(best + 1) % m]))
-        del idx[best]
-    for t in range(1, len(idx) - 1):
-        tris.append((idx[0], idx[t], idx[t + 1]))
-    return tris
+    return _ear_clip(ex, angle, lambda a, b: a < b - 1e-12)
+
 
 #: GenCase's ellipsoid (``drawellipsoid``): the two points are its foci and ``radius`` the sum of
 #: the distances from a point of its surface to them (so its semi-axis along the foci is
