@@ -324,10 +324,16 @@ class Drawer:
         self.r.check_attrs(el)
         self.st.kind, self.st.mk = "void", None
 
+    def _no_free_draw(self, el):
+        """Refuse a shape under free drawing (``setfrdrawmode auto="true"``), whose free points
+        sphflex draws for cylinders and points only."""
+        if self.st.free_draw:
+            raise self.r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder>, <drawpoint> "
+                                   "and <drawpoints> only")
+
     def label(self, el):
+        """The label the current mk paints (None: void); :meth:`_emit` skips draws without one."""
         st = self.st
-        if st.kind is None:
-            raise self.r.error(el, "nothing to draw with: give <setmkfluid>, <setmkbound> or <setmkvoid> first")
         if st.kind == "void":
             return None
         if st.kind == "fluid":
@@ -634,8 +640,7 @@ class Drawer:
         rmax = radius + max(max(layers), 0) * self.lat.dp + self.lat.dp
         if self._outside(el, c - rmax, c + rmax):
             return
-        if self.st.free_draw:
-            raise r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
+        self._no_free_draw(el)
         out = []
         mode = self.st.mode
         if mode not in ("full", "face", "solid"):
@@ -735,8 +740,7 @@ class Drawer:
         pts = self.tf(self._points(el, 3))
         if self._outside(el, pts.min(axis=0), pts.max(axis=0)):
             return
-        if self.st.free_draw:
-            raise r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
+        self._no_free_draw(el)
         if self.st.mode == "wire":        # its edges (shapes.polygon_wire; probe more_wire-hexagon_3d)
             self._emit(el, shapes.polygon_wire(self.lat, pts))
             return
@@ -758,8 +762,7 @@ class Drawer:
         allp = np.concatenate([base, base + evec])
         if self._outside(el, allp.min(axis=0) - self.lat.dp, allp.max(axis=0) + self.lat.dp):
             return
-        if self.st.free_draw:
-            raise r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
+        self._no_free_draw(el)
         if self.st.mode == "wire":
             # the profile, its copy and the edges between them, no diagonal (probe case
             # more_wire-extrude-closed_3d, exploration b27_extrude_wire)
@@ -782,8 +785,7 @@ class Drawer:
         pts = self.tf(pts)
         if self._outside(el, pts.min(axis=0), pts.max(axis=0)):
             return None
-        if self.st.free_draw:
-            raise r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
+        self._no_free_draw(el)
         return pts
 
     def cmd_drawtriangle(self, el):
@@ -834,8 +836,7 @@ class Drawer:
         mode = self.st.mode
         if mode == "wire" and (el.get("mask") or "").strip() not in ("", "0"):
             raise r.error(el, "draw mode 'wire' with a mask is not supported for <drawbeach>")
-        if self.st.free_draw:
-            raise r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
+        self._no_free_draw(el)
         floor_ = pts.copy()
         floor_[:, 1] = 0.0
         top, base = self.tf(pts), self.tf(floor_)
@@ -859,8 +860,7 @@ class Drawer:
         pts = self.tf(pts)
         if self._outside(el, pts.min(axis=0), pts.max(axis=0)):
             return None
-        if self.st.free_draw:
-            raise self.r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
+        self._no_free_draw(el)
         return shapes.lines(self.lat, np.stack([pts[:-1], pts[1:]], axis=1))
 
     def cmd_drawlines(self, el):
@@ -897,8 +897,7 @@ class Drawer:
         allp = corners.reshape(-1, 3)
         if self._outside(el, allp.min(axis=0), allp.max(axis=0)):
             return
-        if self.st.free_draw:
-            raise self.r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
+        self._no_free_draw(el)
         self._emit(el, shapes.triangle_set(self.lat, corners, wire=self.st.mode == "wire"))
 
     def cmd_drawtriangles(self, el):
@@ -952,8 +951,7 @@ class Drawer:
         pts = self.tf(pts)
         if self._outside(el, pts.min(axis=0), pts.max(axis=0)):
             return
-        if self.st.free_draw:
-            raise r.error(el, "free drawing (setfrdrawmode) is supported for <drawcylinder> only")
+        self._no_free_draw(el)
         skip = {f - 1 for f in self._mask(el, len(pts))}
         masked = (el.get("mask") or "").strip() not in ("", "0")
         if not shapes._flat_convex(pts[1:]):

@@ -293,14 +293,6 @@ def _union(parts):
     return np.unique(np.concatenate(parts))
 
 
-def _candidates(lat: Lattice, lo_pos, hi_pos):
-    """Lattice points (ijk, positions) inside the bounding box ``[lo_pos, hi_pos]`` (+1 cell)."""
-    lo = np.maximum(cell_of(lat.coord(lo_pos)) - 1, 0)
-    hi = np.minimum(cell_of(lat.coord(hi_pos)) + 1, lat.n - 1)
-    lin = lat.block_cells(lo, hi)
-    return lin, lat.position(lin)
-
-
 def _chunked(lat, lo_pos, hi_pos, keep_fn, chunk=4_000_000):
     """Apply ``keep_fn(positions) -> mask`` over the candidate cells of a bounding box in chunks."""
     lo = np.maximum(cell_of(lat.coord(lo_pos)) - 1, 0)
