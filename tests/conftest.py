@@ -98,3 +98,9 @@ def case_file(tmp_path):
     def _make(commands, **kw):
         return make_case(tmp_path, commands, **kw)
     return _make
+
+
+# tests/cuda_sim runs the CUDA kernels in numba's simulator, which must be switched on before
+# numba.cuda is first imported: it is collected only in a process started with
+# NUMBA_ENABLE_CUDASIM=1 (tests/unit/cuda/test_simulator_suite.py starts one)
+collect_ignore = [] if os.environ.get("NUMBA_ENABLE_CUDASIM", "0") not in ("", "0") else ["cuda_sim"]
