@@ -104,7 +104,21 @@ def check_report(case) -> dict:
         "warnings": list(case.warnings),
         "accepted_without_effect": run_notes(case),
         "cannot_run": [str(e) for e in run_problems(case)],
+        "operators": _operators(case),
     }
+
+
+def _operators(case) -> list:
+    """The scene plan ``sphflex run`` would execute (empty when the case cannot run)."""
+    from .errors import SphflexError
+    from .solver.scene import Scene
+
+    if run_problems(case):
+        return []
+    try:
+        return Scene.from_case(case).to_list()
+    except SphflexError:
+        return []
 
 
 def bodies(case) -> dict:

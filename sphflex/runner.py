@@ -209,7 +209,7 @@ def run(case, out_dir, tmax=None, tout=None, threads=None, precision="float64", 
         w.log(line + suffix)
         echo(line + suffix)
         w.summary({"part": k, "time": t, "steps": sim.nstep, "particles": len(arrays["id"]),
-                   "fluid": sim.fluid.n, "excluded_pos": sim.excluded["pos"],
+                   "fluid": sim.nfluid, "excluded_pos": sim.excluded["pos"],
                    "excluded_rho": sim.excluded["rho"], "dt_min": min(dts) if dts else "",
                    "dt_max": max(dts) if dts else "", "wall_s": wall, "wall_per_sim_s": per})
         wall_parts.append(wall)

@@ -83,16 +83,17 @@ def save(path, sim, gauges, probes, writer, part, next_out, fingerprint):
             f.attrs.update({"format": FORMAT, "case": sim.case.name, "fingerprint": fingerprint,
                             "precision": str(sim.dtype), "time": float(sim.time), "step": int(sim.nstep),
                             "part": int(part), "next_out": float(next_out)})
-            for gname, grp in (("fluid", sim.fluid), ("bound", sim.bound)):
+            arrays = sim.checkpoint_arrays()
+            for gname in ("fluid", "bound"):
+                n, arrs = arrays[gname]
                 g = f.create_group(gname)
-                g.attrs["n"] = grp.n
-                for name in grp.names:
-                    g.create_dataset(name, data=getattr(grp, name))
-            for k, b in enumerate(sim.bodies):
+                g.attrs["n"] = n
+                for name, v in arrs.items():
+                    g.create_dataset(name, data=v)
+            for k, d in enumerate(arrays["bodies"]):
                 g = f.create_group(f"body{k}")
-                for name, v in vars(b).items():
-                    if isinstance(v, np.ndarray):
-                        g.create_dataset(name, data=v)
+                for name, v in d.items():
+                    g.create_dataset(name, data=v)
             f.create_dataset("host", data=json.dumps(host, default=_jsonable))
 
 
@@ -116,15 +117,10 @@ def load(path, sim, gauges, probes, writer, fingerprint):
         if f.attrs["precision"] != str(sim.dtype):
             raise CaseError(f"the checkpoint is {f.attrs['precision']}; resume with --precision "
                             f"{f.attrs['precision']}", where)
-        for gname, grp in (("fluid", sim.fluid), ("bound", sim.bound)):
-            g = f[gname]
-            grp.restore({name: g[name][...] for name in g}, int(g.attrs["n"]))
-        for k, b in enumerate(sim.bodies):
-            g = f[f"body{k}"]
-            for name in g:
-                cur = getattr(b, name, None)
-                if isinstance(cur, np.ndarray):
-                    cur[...] = g[name][...]
+        arrays = {gname: (int(f[gname].attrs["n"]), {name: f[gname][name][...] for name in f[gname]})
+                  for gname in ("fluid", "bound")}
+        arrays["bodies"] = [{name: f[f"body{k}"][name][...] for name in f[f"body{k}"]}
+                            for k in range(len(sim.bodies))]
         host = json.loads(f["host"][()])
         part, next_out = int(f.attrs["part"]), float(f.attrs["next_out"])
     for k, v in host["sim"].items():
@@ -136,6 +132,7 @@ def load(path, sim, gauges, probes, writer, fingerprint):
     for b, d in zip(sim.bodies, host["bodies"]):
         for k, v in d.items():
             setattr(b, k, v)
+    sim.load_checkpoint(arrays)
     for g, d in zip(gauges.gauges, host["gauges"]):
         g.next_compute, g.next_output, g.rows = d["next_compute"], d["next_output"], d["rows"]
     for p, d in zip(probes.probes, host["probes"]):
@@ -144,7 +141,6 @@ def load(path, sim, gauges, probes, writer, fingerprint):
     writer.rows, writer.header = w["rows"], w["header"]
     writer.pvd = [tuple(x) for x in w["pvd"]]
     writer._tables = w["tables"]
-    sim.after_restore()
     return part, next_out
 
 

@@ -294,7 +294,8 @@ class Gauge:
 
 
 class GaugeSystem:
-    """All gauges of a case, measured on a :class:`~sphflex.solver.simulation.Simulation`."""
+    """All gauges of a case, measured on a run's :class:`~sphflex.solver.driver.Driver` (on the
+    host arrays its backend's ``fluid_view`` gives: the CPU's own, a GPU's copy)."""
 
     def __init__(self, case, sim):
         self.sim = sim
@@ -332,17 +333,16 @@ class GaugeSystem:
         due = [g for g in self.gauges if force or g.due(t, eps)]
         if not due:
             return
-        sim = self.sim
+        sim = self.sim.fluid_view()
         f = sim.fluid
         g = sim.grid
         order, cs = sort_by_cell(g, f.pos)
         f.press[:] = 0
         ia.pressure(f.rho, sim.C, f.press)
         for gauge in due:
-            gauge.record(t, self._values(gauge, order, cs), eps)
+            gauge.record(t, self._values(sim, gauge, order, cs), eps)
 
-    def _values(self, gauge, order, cs):
-        sim = self.sim
+    def _values(self, sim, gauge, order, cs):
         f, b, g = sim.fluid, sim.bound, sim.grid
         c = sim.case.constants
         if gauge.kind in ("swl", "velocity"):

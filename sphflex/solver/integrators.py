@@ -1,15 +1,16 @@
 """Time integration schemes: a registry of small classes (``StepAlgorithm`` 1 and 2).
 
-An integrator advances a *system* (:class:`~sphflex.solver.simulation.Simulation`, or the
+An integrator advances a *system* (the :class:`~sphflex.solver.driver.Driver`, or the
 oscillator of the tests) that offers:
 
-* ``fluid``: the integrated set, arrays ``pos vel rho ace drho`` (+ the scheme's own arrays);
-* ``bound``: boundary sets whose density evolves (``rho drho``), or ``None``;
-* ``interact()``: fills ``ace``/``drho`` from the current state;
+* ``interact()``: accelerations and density rates of the current state;
 * ``dt_variable()``: the stable time step for the current forces;
-* ``dt_ini``, ``dt_min``, ``rho0``.
+* ``verlet_start()``, ``verlet_update(dt, dtv, euler)``, ``symplectic_predict(dt)``,
+  ``symplectic_correct(dt)``: the schemes' updates of the particles (on the backend);
+* ``advance_bodies(dt, predictor)``: the flexible structures over the same step;
+* ``dt_ini``, ``dt_min``, ``dt_fixed``.
 
-The update kernels are compiled loops over particles.
+The compiled update loops below are the CPU backend's (:mod:`sphflex.solver.cpu_state`).
 """
 from __future__ import annotations
 
@@ -167,35 +168,18 @@ class Verlet(Integrator):
         self.count = self.verlet_steps - 1   # the first step is an Euler step
 
     def start(self):
-        f = self.sys.fluid
-        f.vel_m1[:] = f.vel
-        f.rho_m1[:] = f.rho
-        for b in self.sys.bound_sets():
-            b.rho_m1[:] = b.rho
+        self.sys.verlet_start()
 
     def step(self):
         s = self.sys
         s.interact()
         dt = self.clamp(s.dt_variable())
         self.count += 1
-        f = s.fluid
-        t = f.pos.dtype.type
-        if self.count < self.verlet_steps:
-            dtv = dt * 2.0
-            vm, rm = f.vel_m1, f.rho_m1
-        else:   # Euler step: the "previous" values are the current ones
+        euler = self.count >= self.verlet_steps
+        if euler:
             self.count = 0
-            dtv = dt
-            _copy_rows(f.vel, f.vel_m1)
-            _copy_vec(f.rho, f.rho_m1)
-            vm, rm = f.vel_m1, f.rho_m1
-        s.verlet_euler = dtv == dt
-        _verlet_fluid(f.pos, f.vel, f.rho, vm, rm, f.ace, f.drho, t(dt), t(dtv), t(0.5 * dt * dt))
-        for b in s.bound_sets():
-            if dtv == dt:
-                _copy_vec(b.rho, b.rho_m1)
-            _verlet_bound(b.rho, b.rho_m1, b.drho, t(dtv), t(s.rho0))
-        s.advance_bodies(dt)
+        s.verlet_update(dt, dt if euler else dt * 2.0, euler)
+        s.advance_bodies(dt, euler=euler)
         return dt
 
 
@@ -220,20 +204,13 @@ class Symplectic(Integrator):
     def step(self):
         s = self.sys
         dt = self.clamp(self.dt_next)
-        f = s.fluid
-        t = f.pos.dtype.type
         s.interact()
         dtp = s.dt_variable()
-        _sym_pre_fluid(f.pos, f.vel, f.rho, f.pos_pre, f.vel_pre, f.rho_pre, f.ace, f.drho, t(0.5 * dt))
-        for b in s.bound_sets():
-            _sym_pre_bound(b.rho, b.rho_pre, b.drho, t(0.5 * dt), t(s.rho0))
+        s.symplectic_predict(dt)
         s.advance_bodies(0.5 * dt, predictor=True)
         s.interact()
         dtc = s.dt_variable()
-        _sym_corr_fluid(f.pos, f.vel, f.rho, f.pos_pre, f.vel_pre, f.rho_pre, f.ace, f.drho,
-                        t(dt), t(0.5 * dt), t(2.0))
-        for b in s.bound_sets():
-            _sym_corr_bound(b.rho, b.rho_pre, b.drho, t(dt), t(2.0), t(s.rho0))
+        s.symplectic_correct(dt)
         s.advance_bodies(dt, predictor=False)
         self.dt_next = min(dtp, dtc)
         return dt

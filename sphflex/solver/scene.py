@@ -1,9 +1,15 @@
 """The scene: the explicit list of operators a case needs, built from its effects.
 
 Nothing outside this list is built, compiled, allocated or called. The plan is printed by
-``sphflex run`` at the start (and logged); effects sphflex cannot simulate yet are refused here
-(by the rules of :mod:`sphflex.cases.runnable`, which ``sphflex check`` applies too) with a clear
-message instead of being skipped silently.
+``sphflex run`` at the start (and logged) and by ``sphflex check --json`` (``operators``);
+effects sphflex cannot simulate yet are refused here (by the rules of
+:mod:`sphflex.cases.runnable`, which ``sphflex check`` applies too) with a clear message instead
+of being skipped silently.
+
+The plan executes: ``Scene.interaction`` is the list of (operator name, backend operation) that
+:meth:`sphflex.solver.driver.Driver.interact` calls, in order; each :class:`Operator` names the
+backend operations it stands for (``calls``). The "time step" operator is the integrator, the
+"structure" operators run inside it, "gauges" at the outputs.
 """
 from __future__ import annotations
 
@@ -21,6 +27,8 @@ KERNEL_CODES = {"cubic": 1, "wendland": 2}
 class Operator:
     name: str
     detail: str = ""
+    #: the backend operations (:mod:`sphflex.solver.protocol`) this operator runs
+    calls: tuple = ()
 
 
 @dataclass
@@ -34,7 +42,10 @@ class Scene:
     gravity: bool = False
     step_algorithm: int = 1
     has_structure: bool = False
+    coupled: bool = False
     operators: list = field(default_factory=list)
+    #: (operator name, backend operation) pairs of one interaction, in the order they run
+    interaction: list = field(default_factory=list)
 
     @classmethod
     def from_case(cls, case):
@@ -54,7 +65,7 @@ class Scene:
             sc.ddt = DDT_CODES[eff["density_diffusion"]["model"]]
         ops = []
         if has_fluid:
-            ops.append(Operator("cell sort", "fluid particles into 2h cells every interaction"))
+            ops.append(Operator("cell sort", "fluid particles into 2h cells every interaction", ("sort_fluid",)))
             detail = [f"{'Wendland' if sc.kernel == 2 else 'cubic spline'} kernel", "Tait EOS", "continuity"]
             if sc.visc:
                 detail.append({1: "artificial viscosity", 2: "laminar+SPS viscosity", 3: "laminar viscosity"}[sc.visc])
@@ -62,11 +73,13 @@ class Scene:
                 detail.append({1: "Molteni DDT", 2: "Fourtakas DDT", 3: "Fourtakas DDT (all fluid)"}[sc.ddt])
             if sc.gravity:
                 detail.append("gravity")
-            ops.append(Operator("fluid forces", ", ".join(detail)))
+            ops.append(Operator("fluid forces", ", ".join(detail), ("fluid_forces",)))
             if sc.has_bound:
-                ops.append(Operator("boundary density", "DBC: continuity with the fluid, floored at rho0"))
+                ops.append(Operator("boundary density", "DBC: continuity with the fluid, floored at rho0",
+                                    ("boundary_density",)))
             if sc.visc == 2:
-                ops.append(Operator("SPS stress", "Smagorinsky sub-particle stress from the velocity gradient"))
+                ops.append(Operator("SPS stress", "Smagorinsky sub-particle stress from the velocity gradient",
+                                    ("sps_stress",)))
         for e in case.effects:
             if e["name"] == "flexible_structure":
                 fx = next(f for f in case.flexstrucs if f.mkbound + case.mkconfig["mkboundfirst"] == e["mk"])
@@ -74,27 +87,55 @@ class Scene:
                                                  f"E = {fx.youngmod:g} Pa, nu = {fx.poissratio:g}, clamped to mk "
                                                  f"{e['clamp_mk']}" + (f", hourglass control {fx.hgfactor:g}"
                                                                         if fx.hgfactor > 0 else "")
-                                                 + "; " + describe_layout(case, fx)))
+                                                 + "; " + describe_layout(case, fx),
+                                    ("bodies_predict", "bodies_advance", "advance_structure")))
         if "motion" in eff:
             ops.append(Operator("motion", f"prescribed motion of mkbound {eff['motion']['mkbound']}; "
-                                          "boundary rows re-sorted every interaction"))
+                                          "boundary rows re-sorted every interaction",
+                                ("move_boundaries", "clamp_motion")))
         if "fsi_coupling" in eff:
             sub = p["FlexStrucSubsteps"]
             ops.append(Operator("fsi coupling", "structure particles are DBC particles for the fluid; fluid "
                                                 "pressure and viscous forces on the structure; " + (
                                                     "one time step for both" if sub == 1 else
                                                     "structure sub-steps inside the fluid step (fluid forces held"
-                                                    + (", automatic count)" if sub == 0 else f", at most {sub})"))))
+                                                    + (", automatic count)" if sub == 0 else f", at most {sub})")),
+                                ("move_boundaries", "fsi_forces", "structure_density")))
         sc.has_structure = any(e["name"] == "flexible_structure" for e in case.effects)
+        sc.coupled = "fsi_coupling" in eff
+        # the interaction as it runs: boundary rows moved first (prescribed motion, or the
+        # structures they mirror), then the fluid's sort and pair loops
+        inter = []
+        if "motion" in eff or sc.coupled:
+            inter.append(("motion" if "motion" in eff else "fsi coupling", "move_boundaries"))
+        if has_fluid:
+            inter += [("cell sort", "sort_fluid"), ("fluid forces", "fluid_forces")]
+            if sc.has_bound:
+                inter.append(("boundary density", "boundary_density"))
+            if sc.coupled:
+                inter.append(("fsi coupling", "fsi_forces"))
+            if sc.visc == 2:
+                inter.append(("SPS stress", "sps_stress"))
+        sc.interaction = inter
         crit = "force, CFL and viscous criteria" if has_fluid else "force and the structure's sound speed"
         if sc.has_structure and has_fluid:
             crit += ", structure sound speed"
         ops.append(Operator("time step", {1: "Verlet", 2: "Symplectic"}[sc.step_algorithm]
-                            + f", variable dt ({crit})" + ("; whole step loop compiled" if not has_fluid else "")))
+                            + f", variable dt ({crit})" + ("; whole step loop compiled" if not has_fluid else ""),
+                            ("maxima", "body_dt", "check") + ({1: ("verlet_update",), 2: (
+                                "symplectic_predict", "symplectic_correct")}[sc.step_algorithm] if has_fluid else ())))
         if "gauges" in eff:
-            ops.append(Operator("gauges", f"{eff['gauges']['count']} run-time gauge(s)"))
+            ops.append(Operator("gauges", f"{eff['gauges']['count']} run-time gauge(s)", ("fluid_view",)))
         sc.operators = ops
         return sc
 
     def plan(self) -> str:
         return "\n".join(f"  {o.name:<18} {o.detail}" for o in self.operators)
+
+    def to_list(self) -> list:
+        """The plan as JSON-able rows (``sphflex check --json``'s ``operators``)."""
+        return [{"name": o.name, "detail": o.detail, "calls": list(o.calls)} for o in self.operators]
+
+    def step_operators(self) -> set:
+        """The operator names a time step runs (all but the output-time ones)."""
+        return {o.name for o in self.operators if o.name != "gauges"}

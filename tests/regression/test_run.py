@@ -90,7 +90,7 @@ def test_float32_close_to_float64():
         while s.time < 0.05:
             s.step()
     a, b = (s.snapshot() for s in sims)
-    assert sims[1].fluid.pos.dtype == np.float32
+    assert sims[1].backend.fluid.pos.dtype == np.float32
     assert np.abs(a["pos"] - b["pos"]).max() < 2e-3          # 5 % of dp after 0.05 s
     assert np.abs(a["rho"] - b["rho"]).max() < 0.5
 

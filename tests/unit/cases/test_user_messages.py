@@ -108,7 +108,7 @@ def test_shipped_inout_case_is_refused_by_check_as_by_run():
 
 def test_no_escape_from_the_refusals():
     assert "allow_unsupported" not in inspect.signature(Scene.from_case).parameters
-    assert "allow_unsupported" not in inspect.signature(Simulation.__init__).parameters
+    assert "allow_unsupported" not in inspect.signature(Simulation).parameters
 
 
 # -- 2. gauges and probes checked at load time ---------------------------------------------------

@@ -4,14 +4,16 @@ import math
 import numpy as np
 import pytest
 
+from sphflex.solver.cpu_state import GroupUpdates
 from sphflex.solver.integrators import SCHEMES, make_integrator, names
 from sphflex.solver.state import Group
 
 W = 2.0 * math.pi
 
 
-class Oscillator:
-    """A system of independent oscillators in the integrators' protocol (fixed dt)."""
+class Oscillator(GroupUpdates):
+    """A system of independent oscillators in the integrators' protocol (fixed dt), updated by
+    the CPU backend's update loops."""
 
     def __init__(self, dt, n=3):
         self.fluid = Group("fluid", n, np.float64)
@@ -27,10 +29,10 @@ class Oscillator:
         self.rho0 = 1000.0
         self.calls = 0
 
-    def bound_sets(self):
+    def _bound_sets(self):
         return []
 
-    def advance_bodies(self, dt, predictor=None):
+    def advance_bodies(self, dt, predictor=None, euler=True):
         pass
 
     def interact(self):

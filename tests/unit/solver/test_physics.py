@@ -112,10 +112,18 @@ def test_ptx_compile_reports_a_typing_error():
     from numba import float64
     from numba.core.errors import TypingError
 
+    errors = (TypingError,)
+    try:    # numba-cuda (the [gpu] extra) has its own copy of numba's error classes
+        from numba.cuda.core.errors import TypingError as CudaTypingError
+
+        errors += (CudaTypingError,)
+    except ImportError:
+        pass
+
     def broken(x):
         return x.no_such_attribute + 1.0
 
-    with pytest.raises(TypingError):
+    with pytest.raises(errors):
         cuda.compile_ptx(broken, (float64,), device=True, cc=(8, 0))
 
 

@@ -36,12 +36,13 @@ def test_plan_lists_only_requested_effects(tmp_path):
     assert (sc.visc, sc.ddt) == (0, 0)
     assert "viscosity" not in sc.plan() and "DDT" not in sc.plan()
     sim = Simulation(bare)
-    assert not sim.fluid.has("tau") and not sim.fluid.has("gradvel")     # no SPS arrays either
+    f = sim.backend.fluid
+    assert not f.has("tau") and not f.has("gradvel")     # no SPS arrays either
 
 
 def test_sps_arrays_only_with_sps(tmp_path):
     sim = Simulation(load_case(with_params(tmp_path, ViscoTreatment=2, Visco="1e-6"), dp=0.05))
-    assert sim.scene.visc == 2 and sim.fluid.has("tau") and sim.fluid.has("gradvel")
+    assert sim.scene.visc == 2 and sim.backend.fluid.has("tau") and sim.backend.fluid.has("gradvel")
     assert "SPS stress" in sim.scene.plan()
 
 
@@ -55,13 +56,14 @@ PROBE = textwrap.dedent("""
     sim = Simulation(case)
     sim.interact()
     out = {}
-    f, b, g = sim.fluid, sim.bound, sim.grid
+    be = sim.backend
+    f, b, g = be.fluid, be.bound, be.grid
     for visc in (0, 1):
         for ddt in (0, 2):
-            args = (2, visc, ddt, 2, sim.vw, f.pos, f.vel, f.rho, f.press, sim._nosps, sim.fcellstart,
-                    ia.occupied(sim.fcellstart), b.pos, b.vel, b.rho, b.press, sim.bcellstart,
-                    int(g.n[0]), int(g.n[1]), int(g.n[2]), 1, sim.C, sim._bufs, sim._bufb, sim.vq_scale,
-                    f.ace, f.drho, f.viscdt, sim._nosps)
+            args = (2, visc, ddt, 2, be.vw, f.pos, f.vel, f.rho, f.press, be._nosps, be.fcellstart,
+                    ia.occupied(be.fcellstart), b.pos, b.vel, b.rho, b.press, be.bcellstart,
+                    int(g.n[0]), int(g.n[1]), int(g.n[2]), 1, be.C, be._bufs, be._bufb, be.vq_scale,
+                    f.ace, f.drho, f.viscdt, be._nosps)
             ia.fluid_forces(*args)
     for sig, cres in ia.fluid_forces.overloads.items():
         key = "%d%d" % (sig[1].literal_value, sig[2].literal_value)

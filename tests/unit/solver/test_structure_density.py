@@ -19,26 +19,27 @@ def _coupled(tmp_path):
     xml = hydrostatic_plate(tmp_path / "h_Def.xml")
     case = open_case(xml, variables=hydro_vars(across=3))
     sim = Simulation(case, threads=1)
-    assert sim.coupled and sim.driver.nstruct > 0
+    assert sim.coupled and sim.backend.motion.nstruct > 0
     return sim
 
 
 def test_density_rate_is_linear_in_the_particle_velocity(tmp_path):
     sim = _coupled(tmp_path)
     sim.interact()
-    b = sim.bound
+    be = sim.backend
+    b = be.bound
     rows = np.nonzero(b.fsirow >= 0)[0]
-    near = rows[np.abs(sim.fsi_acc[b.fsirow[rows], 3:]).sum(axis=1) > 0]
+    near = rows[np.abs(be.fsi_acc[b.fsirow[rows], 3:]).sum(axis=1) > 0]
     assert len(near) > 10               # structure particles with fluid neighbours
     d0 = b.drho.copy()
-    g = sim.fsi_acc[b.fsirow, 3:].copy()
+    g = be.fsi_acc[b.fsirow, 3:].copy()
     rng = np.random.default_rng(3)
     dv = np.zeros_like(b.vel)
     dv[rows] = rng.normal(0.0, 0.05, size=(len(rows), 3))
     dv[:, 1] = 0.0
     b.vel[:] += dv
     # the same interaction at the new structure velocity (positions unchanged)
-    sim.bound_moves = False
+    be.bound_moves = False
     sim.interact()
     want = b.drho[rows]
     got = d0[rows] + np.einsum("ij,ij->i", dv[rows], g[rows])
