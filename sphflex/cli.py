@@ -143,7 +143,8 @@ def _default_out(case):
 @click.option("--threads", type=int, default=None, help="CPU threads (default: all cores)")
 @click.option("--backend", type=click.Choice(["auto", "cpu", "cuda"]), default=None,
               help="compute backend (default: $SPHFLEX_BACKEND or auto)")
-@click.option("--precision", type=click.Choice(["float64", "float32"]), default="float64", show_default=True)
+@click.option("--precision", type=click.Choice(["float64", "float32", "mixed"]), default="float64", show_default=True,
+              help="float64, float32, or mixed: float32 with float64 positions (GPU only, as DualSPHysics' GPU solver)")
 @dp_opt
 @var_opt
 @click.option("--overwrite", is_flag=True, help="replace an existing, non-empty run directory")

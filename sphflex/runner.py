@@ -156,7 +156,7 @@ def run(case, out_dir, tmax=None, tout=None, threads=None, precision="float64", 
                   vtk_only=vtk_only, compress=compress)
     info = {
         "sphflex": __version__, "case": case.name, "source": case.source, "backend": be.name,
-        "precision": str(sim.dtype), "threads": sim.threads, "threading_layer": None,
+        "precision": sim.precision, "threads": sim.threads, "threading_layer": None,
         "git_revision": _git_revision(), "python": sys.version.split()[0], "platform": platform.platform(),
         "versions": _versions(), "tmax": tmax, "tout": tout, "particles": case.np,
         "dim": int(case.constants.dim), "dp": float(case.constants.dp),
@@ -169,7 +169,7 @@ def run(case, out_dir, tmax=None, tout=None, threads=None, precision="float64", 
         w.log("")
         w.log(f"RESUMED from {checkpoint.NAME}: part {part0}, t = {sim.time:.9g} s, step {sim.nstep}")
     w.log(f"sphflex {__version__} run of {case.name} ({case.source})")
-    w.log(f"backend {be.name}, {sim.threads} thread(s), {sim.dtype}, TimeMax {tmax:g} s, TimeOut {tout:g} s")
+    w.log(f"backend {be.name}, {sim.threads} thread(s), {sim.precision}, TimeMax {tmax:g} s, TimeOut {tout:g} s")
     w.log("")
     w.log(report_text(case))
     w.log("")
@@ -177,7 +177,7 @@ def run(case, out_dir, tmax=None, tout=None, threads=None, precision="float64", 
     w.log(sim.scene.plan())
     w.log("")
     w.log(PART_HEADER)
-    echo(f"{case.name}: {case.np} particles, {be.name} backend, {sim.threads} thread(s), {sim.dtype}")
+    echo(f"{case.name}: {case.np} particles, {be.name} backend, {sim.threads} thread(s), {sim.precision}")
     echo("Scene plan:\n" + sim.scene.plan())
     echo(PART_HEADER)
     part = part0 if resume else 0

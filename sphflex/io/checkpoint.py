@@ -81,7 +81,7 @@ def save(path, sim, gauges, probes, writer, part, next_out, fingerprint):
     with atomic_path(path) as tmp:
         with h5py.File(tmp, "w") as f:
             f.attrs.update({"format": FORMAT, "case": sim.case.name, "fingerprint": fingerprint,
-                            "precision": str(sim.dtype), "time": float(sim.time), "step": int(sim.nstep),
+                            "precision": sim.precision, "time": float(sim.time), "step": int(sim.nstep),
                             "part": int(part), "next_out": float(next_out)})
             arrays = sim.checkpoint_arrays()
             for gname in ("fluid", "bound"):
@@ -114,7 +114,7 @@ def load(path, sim, gauges, probes, writer, fingerprint):
                             f"{sim.case.name} now has: give the same case file, --dp, --var and --substeps as "
                             f"the run that wrote it (only {', '.join(FREE_PARAMETERS)} and --tmax/--tout may "
                             "change between the runs)", where)
-        if f.attrs["precision"] != str(sim.dtype):
+        if f.attrs["precision"] != sim.precision:
             raise CaseError(f"the checkpoint is {f.attrs['precision']}; resume with --precision "
                             f"{f.attrs['precision']}", where)
         arrays = {gname: (int(f[gname].attrs["n"]), {name: f[gname][name][...] for name in f[gname]})

@@ -37,6 +37,8 @@ class Driver:
         self.backend = backend
         self.scene = backend.scene
         self.dtype = backend.dtype
+        #: "float64", "float32", or "mixed" (float32 with float64 positions, a GPU mode)
+        self.precision = getattr(backend, "precision", str(backend.dtype))
         self.threads = backend.threads
         self.coupled = self.scene.coupled
         self.bodies = backend.bodies
