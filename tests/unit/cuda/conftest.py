@@ -1,5 +1,5 @@
 """The CUDA backend's quick-tier tests need numba-cuda (the [gpu] extra: `pip install ".[test,gpu]"`,
-as .ci/run does); without it they are skipped, with the reason."""
-import pytest
+as .ci/run does); without it they are not collected (test_gpu_extra.py says so as a skip)."""
+import importlib.util
 
-pytest.importorskip("numba_cuda", reason="numba-cuda is not installed (the [gpu] extra)")
+collect_ignore_glob = [] if importlib.util.find_spec("numba_cuda") else ["test_*_ptx.py", "test_simulator_suite.py"]
