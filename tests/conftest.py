@@ -102,5 +102,8 @@ def case_file(tmp_path):
 
 # tests/cuda_sim runs the CUDA kernels in numba's simulator, which must be switched on before
 # numba.cuda is first imported: it is collected only in a process started with
-# NUMBA_ENABLE_CUDASIM=1 (tests/unit/cuda/test_simulator_suite.py starts one)
-collect_ignore = [] if os.environ.get("NUMBA_ENABLE_CUDASIM", "0") not in ("", "0") else ["cuda_sim"]
+# NUMBA_ENABLE_CUDASIM=1 (tests/unit/cuda/test_simulator_suite.py starts one), or with
+# SPHFLEX_CUDA_DEVICE_TESTS=1 on a machine with a GPU (benchmarks/gpu_check.py)
+CUDA_TIER = (os.environ.get("NUMBA_ENABLE_CUDASIM", "0") not in ("", "0")
+             or os.environ.get("SPHFLEX_CUDA_DEVICE_TESTS", "0") not in ("", "0"))
+collect_ignore = [] if CUDA_TIER else ["cuda_sim"]
