@@ -7,7 +7,10 @@ increasing index order), ``cellstart`` (``ncells + 1`` entries), largest cell po
 
 How the sort stays deterministic (no result depends on the order in which atomics run):
 
-1. ``cells[i]``: the formula of ``compute_cells``, in the position dtype.
+1. ``cells[i]``: the formula of ``compute_cells``, in the position dtype. (The float-to-integer
+   conversion differs only beyond the int64 range: the GPU saturates, x86 gives INT64_MIN, so a
+   particle at +inf would land in the last cell of a row here and the first on the CPU; the
+   checks exclude non-finite particles before the next sort.)
 2. Histogram: ``slot[i] = atomic.add(cellstart, cells[i] + 1, 1)``. The *counts* are
    order-free integers; the *slots* (the order of arrival) are not, and are used only to find a
    free place in step 4.
@@ -30,7 +33,8 @@ How the sort stays deterministic (no result depends on the order in which atomic
 
 Compaction (``Group.keep`` after ``_check_fluid``) is a stream compaction by the same scan:
 the flags ``code == 0`` scanned, each survivor copied to its rank, so survivors keep their
-order and the new count is the last scan entry.
+order and the new count is the last scan entry (the one host read of a compaction; a sort
+reads two integers, ``most`` and the number of occupied cells).
 
 Arrays of a group are permuted and compacted by gathers into spare arrays whose references are
 then swapped (double buffering, nothing goes through the host). Integer index arrays are int64,
