@@ -404,14 +404,14 @@ class DeviceCells:
                     key=(_cuda.numba_type(dt),))
         return out
 
-    def sort(self, pos, occupied=False):
+    def sort(self, pos, occupied=False, stats=True):
         """Sort the device positions ``pos`` (n x 3) into cells.
 
         Returns ``(order, cellstart, most, occupied)``: device int64 arrays ``order`` (n:
         sorted position -> particle) and ``cellstart`` (ncells + 1), the host integer ``most``
         (the largest cell population) and, when ``occupied`` is true, the device int64 array of
         the non-empty cells in increasing order (else ``None``) -- the CPU's ``CellList``.
-        One host read (two integers) per call.
+        One host read (two integers) per call, none with ``stats=False`` (``most`` is then None).
         """
         n = int(pos.shape[0])
         nc = self.ncells
@@ -435,6 +435,8 @@ class DeviceCells:
             if n:
                 scan(cs, nc, self._incl, STEP, scratch=self.scratch)
                 _launch(make_occupied, nc, cs, self._incl, nc, self._occ, self.stats)
+        if not (stats or occupied):     # the GPU pair kernels need neither: no host read in a step
+            return order, cs, None, None
         most, nocc = (int(v) for v in self.stats.copy_to_host())
         if occupied:
             occ = self._occ[:nocc]

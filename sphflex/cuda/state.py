@@ -206,7 +206,7 @@ class CUDAState(Backend):
     def _sort_bound(self):
         b = self.b
         if b.n:
-            order, cs, _, _ = self.bcells.sort(b.pos)
+            order, cs, _, _ = self.bcells.sort(b.pos, stats=False)
             b.permute(order)
             self.bcellstart = cs
         else:
@@ -236,7 +236,7 @@ class CUDAState(Backend):
 
     def sort_fluid(self, t):
         f = self.f
-        order, cs, _, _ = self.fcells.sort(f.pos)
+        order, cs, _, _ = self.fcells.sort(f.pos, stats=False)
         f.permute(order)
         self.fcellstart = cs
 
