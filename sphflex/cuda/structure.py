@@ -32,7 +32,8 @@ Conventions
   S_yy = 0), ``HG`` (hourglass control, ``K[3] > 0``), ``SAVE`` (the predictor saves the state),
   ``IMPULSE`` (the Verlet leapfrog impulse of the fluid force).
 * Reductions are two-level: a shared-memory tree per block writes one partial per block, a
-  one-block second pass reduces the partials into a tiny array that the host copies back. The
+  one-warp second pass reduces the partials into a tiny array that the host copies back (a body
+  of one block skips the second pass). The
   maxima reduce squares of non-negative (NaN-free) floats and the check reduces integer keys
   ``4 i + code`` with a minimum: both are independent of order, so results are deterministic.
 """
@@ -299,6 +300,12 @@ def make_drift(FT):
 
 
 # -- reductions -----------------------------------------------------------------------------
+#: threads of the second pass, one warp: a block's tree stops at this many values, which its
+#: thread 0 then scans (fewer barriers: each is costly in the simulator, and no faster on a GPU)
+WARP = 32
+assert THREADS >= WARP and THREADS & (THREADS - 1) == 0, "the block trees need a power of two >= WARP"
+
+
 def make_maxima(FT):
     """Per block: the largest ``|a|^2`` and ``|v|^2`` of its structure rows into ``part[block]``
     (a NaN counts as 0, as the CPU's ``if x > a2`` skips it)."""
@@ -322,7 +329,7 @@ def make_maxima(FT):
         sv[t] = y
         cuda.syncthreads()
         s = THREADS // 2
-        while s > 0:
+        while s >= WARP:
             if t < s:
                 if sa[t + s] > sa[t]:
                     sa[t] = sa[t + s]
@@ -331,22 +338,30 @@ def make_maxima(FT):
             cuda.syncthreads()
             s //= 2
         if t == 0:
-            part[cuda.blockIdx.x, 0] = sa[0]
-            part[cuda.blockIdx.x, 1] = sv[0]
+            x = sa[0]
+            y = sv[0]
+            for r in range(1, min(WARP, THREADS)):
+                if sa[r] > x:
+                    x = sa[r]
+                if sv[r] > y:
+                    y = sv[r]
+            part[cuda.blockIdx.x, 0] = x
+            part[cuda.blockIdx.x, 1] = y
 
     return maxima
 
 
 def make_max_finish(FT):
-    """Second pass (one block): the column maxima of ``part[:nblk]`` into ``out[slot]``."""
+    """Second pass (one block of :data:`WARP` threads): the column maxima of ``part[:nblk]``
+    into ``out[slot]``."""
 
     def max_finish(nblk, part, out, slot):
-        sa = cuda.shared.array(THREADS, FT)
-        sv = cuda.shared.array(THREADS, FT)
+        sa = cuda.shared.array(WARP, FT)
+        sv = cuda.shared.array(WARP, FT)
         t = cuda.threadIdx.x
         x = FT(0.0)
         y = FT(0.0)
-        for b in range(t, nblk, THREADS):
+        for b in range(t, nblk, WARP):
             if part[b, 0] > x:
                 x = part[b, 0]
             if part[b, 1] > y:
@@ -354,18 +369,14 @@ def make_max_finish(FT):
         sa[t] = x
         sv[t] = y
         cuda.syncthreads()
-        s = THREADS // 2
-        while s > 0:
-            if t < s:
-                if sa[t + s] > sa[t]:
-                    sa[t] = sa[t + s]
-                if sv[t + s] > sv[t]:
-                    sv[t] = sv[t + s]
-            cuda.syncthreads()
-            s //= 2
         if t == 0:
-            out[slot, 0] = sa[0]
-            out[slot, 1] = sv[0]
+            for r in range(1, WARP):
+                if sa[r] > x:
+                    x = sa[r]
+                if sv[r] > y:
+                    y = sv[r]
+            out[slot, 0] = x
+            out[slot, 1] = y
 
     return max_finish
 
@@ -401,39 +412,40 @@ def make_check(FT):
         sk[t] = key
         cuda.syncthreads()
         s = THREADS // 2
-        while s > 0:
+        while s >= WARP:
             if t < s:
                 if sk[t + s] < sk[t]:
                     sk[t] = sk[t + s]
             cuda.syncthreads()
             s //= 2
         if t == 0:
-            part[cuda.blockIdx.x] = sk[0]
+            key = sk[0]
+            for r in range(1, min(WARP, THREADS)):
+                if sk[r] < key:
+                    key = sk[r]
+            part[cuda.blockIdx.x] = key
 
     return check
 
 
 def make_min_finish():
-    """Second pass (one block): the smallest key of ``part[:nblk]`` into ``out[0]``."""
+    """Second pass (one block of :data:`WARP` threads): the smallest key of ``part[:nblk]`` into
+    ``out[0]``."""
 
     def min_finish(nblk, part, out):
-        sk = cuda.shared.array(THREADS, I64)
+        sk = cuda.shared.array(WARP, I64)
         t = cuda.threadIdx.x
         key = I64(NO_KEY)
-        for b in range(t, nblk, THREADS):
+        for b in range(t, nblk, WARP):
             if part[b] < key:
                 key = part[b]
         sk[t] = key
         cuda.syncthreads()
-        s = THREADS // 2
-        while s > 0:
-            if t < s:
-                if sk[t + s] < sk[t]:
-                    sk[t] = sk[t + s]
-            cuda.syncthreads()
-            s //= 2
         if t == 0:
-            out[0] = sk[0]
+            for r in range(1, WARP):
+                if sk[r] < key:
+                    key = sk[r]
+            out[0] = key
 
     return min_finish
 
@@ -604,8 +616,11 @@ def maxima_launch(ns, acc, vel, sc, slot=0):
     """:func:`maxima` without the read: ``|a|^2max``, ``|v|^2max`` into ``sc.out_f[slot]`` (device)."""
     FT = _ft(vel)
     nblk = blocks(ns)
+    if nblk == 1:          # one block: its partial is the result
+        _cuda.kernel(make_maxima, FT)[1, THREADS](ns, acc, vel, sc.out_f[slot:slot + 1])
+        return
     _cuda.kernel(make_maxima, FT)[nblk, THREADS](ns, acc, vel, sc.part_f)
-    _cuda.kernel(make_max_finish, FT)[1, THREADS](nblk, sc.part_f, sc.out_f, slot)
+    _cuda.kernel(make_max_finish, FT)[1, WARP](nblk, sc.part_f, sc.out_f, slot)
 
 
 def read_maxima(sc, slot=0):
@@ -627,8 +642,16 @@ def check_launch(ns, pos, vel, F, vlim2, sc):
     """:func:`check` without the read: the smallest failing key into ``sc.out_k[0]`` (device)."""
     FT = _ft(vel)
     nblk = blocks(ns)
+    top = float(np.finfo(vel.dtype).max)
+    if math.isfinite(vlim2) and vlim2 > top:
+        # a finite limit beyond the compute type (predict_body's 1e300 in float32): the largest
+        # finite value, so that an overflowed |v|^2 (inf) still fails, as against the CPU's float64 limit
+        vlim2 = top
+    if nblk == 1:          # one block: its partial is the result
+        _cuda.kernel(make_check, FT)[1, THREADS](ns, pos, vel, F, _scalar(FT)(vlim2), sc.out_k)
+        return
     _cuda.kernel(make_check, FT)[nblk, THREADS](ns, pos, vel, F, _scalar(FT)(vlim2), sc.part_k)
-    _cuda.kernel(make_min_finish)[1, THREADS](nblk, sc.part_k, sc.out_k)
+    _cuda.kernel(make_min_finish)[1, WARP](nblk, sc.part_k, sc.out_k)
 
 
 def read_check(sc):
