@@ -223,9 +223,10 @@ def make_forces(DIM, HG, FT):
                     hx += cf * x0
                     hy += cf * x1
                     hz += cf * x2
-            nn = nstart[i + 1] - nstart[i]
-            if nn > 0:
-                hgerr[i] = math.sqrt(err / FT(nn))
+            k0 = nstart[i]
+            k1 = nstart[i + 1]
+            if k1 > k0:
+                hgerr[i] = math.sqrt(err / FT(k1 - k0))
             else:
                 hgerr[i] = zero
             im = inv_rho / vi            # 1 / m_i
@@ -340,7 +341,7 @@ def make_maxima(FT):
         if t == 0:
             x = sa[0]
             y = sv[0]
-            for r in range(1, min(WARP, THREADS)):
+            for r in range(1, WARP):
                 if sa[r] > x:
                     x = sa[r]
                 if sv[r] > y:
@@ -420,7 +421,7 @@ def make_check(FT):
             s //= 2
         if t == 0:
             key = sk[0]
-            for r in range(1, min(WARP, THREADS)):
+            for r in range(1, WARP):
                 if sk[r] < key:
                     key = sk[r]
             part[cuda.blockIdx.x] = key
@@ -715,7 +716,7 @@ def predict_body(DIM2, ns, pos, vel, nstart, nidx, g, gr, w0, Xij, xlen2, V0, pl
 
 def advance(INTEG, t, t_stop, max_steps, dt_pre, cfl, h, cs, dtmin, dtfixed, vlim2,
             DIM2, ns, pos, vel, pos_pre, vel_pre, nstart, nidx, g, gr, w0, Xij, xlen2, V0,
-            plane_stress, K, ext, F, B, sed, acc, hgerr, stats, move_clamps=False):
+            plane_stress, K, ext, F, B, sed, acc, hgerr, stats, move_clamps=False, scratch=None):
     """``advance_body`` on the device: steps one body until ``t >= t_stop`` or ``max_steps`` steps.
 
     Same arguments (device arrays for the particle fields, ``stats`` a host array [smallest dt,
@@ -723,12 +724,13 @@ def advance(INTEG, t, t_stop, max_steps, dt_pre, cfl, h, cs, dtmin, dtfixed, vli
     ``INTEG`` 1 (Verlet: semi-implicit Euler) or 2 (symplectic). The time and dt logic runs on the
     host (the CPU's ``_dt_body``); per step the host reads back only the reductions: for the
     symplectic scheme the two pairs of maxima and the check after the step (two small copies); for
-    Verlet the check, and the maxima before the update only when ``dtfixed <= 0``.
+    Verlet the check, and the maxima before the update only when ``dtfixed <= 0``. ``scratch``: a
+    :class:`Scratch` of the body to reuse (a coupled scene calls this every fluid step).
     """
     from ..solver.structure import _dt_body
 
     nb = pos.shape[0]
-    sc = Scratch(ns, vel.dtype)
+    sc = _scratch(ns, vel, scratch)
     eps = 1e-12 * max(abs(t_stop), 1.0)
     nsteps = 0
     status = 0

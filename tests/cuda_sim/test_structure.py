@@ -516,6 +516,7 @@ def test_advance(tmp_path_factory, name, integ, dim, mode, steps, opt):
     errs = {"disp": rel(out["pos"] - X0, ref["pos"] - X0), "vel": rel(out["vel"], ref["vel"]),
             "F": rel(out["F"], ref["F"]), "acc": rel(out["acc"], ref["acc"])}
     print(name, {k: f"{v:.1e}" for k, v in errs.items()})
-    assert max(errs.values()) <= tol * (5 if mode == "f32" else 1), errs
+    # float32: the CPU's float32 updates multiply in float64 (its dt is float64), the kernels in float32
+    assert max(errs.values()) <= tol * (2 if mode == "f32" else 1), errs
     if move:
         assert np.abs(out["pos"][b.ns:] - X0[b.ns:]).max() > 0
