@@ -57,10 +57,32 @@ def blocks(n: int, threads: int = THREADS) -> int:
 _DEVICE = {}
 
 
+def _numba_math():
+    """``math`` with numba's typing of its functions: ``sqrt`` etc. keep the argument's float type."""
+    import math
+
+    import numpy as np
+
+    shim = types.SimpleNamespace(**{n: getattr(math, n) for n in dir(math) if not n.startswith("_")})
+    for name in ("sqrt", "exp", "log", "sin", "cos", "tan", "fabs", "floor", "ceil"):
+        setattr(shim, name, getattr(np, {"fabs": "abs"}.get(name, name)))
+    shim.isfinite = np.isfinite
+    shim.isnan = np.isnan
+    return shim
+
+
 def device(fn):
-    """``fn`` (a scalar physics function) as a CUDA device function, compiled once per function."""
+    """``fn`` (a scalar physics function) as a CUDA device function, compiled once per function.
+
+    In the simulator the function runs as Python, where ``math.sqrt`` returns a Python float that
+    NumPy 2 (NEP 50) demotes to float32 beside a float32 constant (``F1 / math.sqrt(x)`` would be
+    a float32 division in a float64 kernel); there ``fn`` runs with a ``math`` whose functions keep
+    the argument's type, as numba types them."""
     key = (fn.__module__, fn.__qualname__)
     if key not in _DEVICE:
+        if simulator() and "math" in fn.__globals__:
+            fn = types.FunctionType(fn.__code__, dict(fn.__globals__, math=_numba_math()), fn.__name__,
+                                    fn.__defaults__, fn.__closure__)
         _DEVICE[key] = cuda().jit(device=True)(fn)
     return _DEVICE[key]
 

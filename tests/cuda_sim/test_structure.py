@@ -35,18 +35,10 @@ GRAVITY = (0.0, 0.0, -9.81)
 
 @contextlib.contextmanager
 def numba_math():
-    """Run the physics device functions with numba's typing of ``math.sqrt`` (float64 -> float64,
-    float32 -> float32). The simulator runs them as Python, where ``math.sqrt`` returns a Python
-    float, which NumPy 2 (NEP 50) demotes to float32 beside a float32 constant: tlsph's
-    ``F1 / math.sqrt(xl2)`` would be a float32 division in a float64 kernel (only in the simulator)."""
-    shim = types.SimpleNamespace(**{n: getattr(math, n) for n in dir(math) if not n.startswith("_")})
-    shim.sqrt = np.sqrt
-    old = tlsph.math
-    tlsph.math = shim
-    try:
-        yield
-    finally:
-        tlsph.math = old
+    """(Kept as a marker of the launches it wrapped.) The simulator's typing trap it worked around
+    -- ``math.sqrt`` returning a Python float that NumPy 2 demotes to float32 beside a float32
+    constant -- is handled for every physics device function by :func:`sphflex.cuda._cuda.device`."""
+    yield
 
 
 def rel(a, b):
