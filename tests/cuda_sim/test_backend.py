@@ -42,6 +42,23 @@ def _fixed_dt(case, dt):
     return case
 
 
+def _kick(case, amp):
+    """Give the structure particles a bending velocity ``amp * s^2`` (``s`` their distance along
+    the body, 0 to 1): a body released from rest moves at ~g t, so its velocity after a few steps
+    is far below the resolution of its stress (one rounding of F, 1e-16, is E 1e-16 of stress),
+    and the two backends' velocities differ by ~1e-10 of that tiny speed (different but equally
+    rounded F: fused multiply-adds on the CPU, none in the simulator). Moving at a speed of its
+    own, the body's velocities are compared at the resolution that matters."""
+    from sphflex.cases.model import TYPE_STRUCTURE
+
+    ps = case.particles
+    st = ps.type == TYPE_STRUCTURE
+    x = ps.pos[st, 0]
+    s = (x - x.min()) / max(np.ptp(x), 1e-300)
+    ps.vel[st, 2] += amp * s * s
+    return case
+
+
 def _compare(case, steps, precision, rtol):
     cpu = Simulation(case, precision=precision, threads=1)
     gpu = _cuda_driver(case, precision)
@@ -80,13 +97,13 @@ def test_dambreak_3d(tmp_path):
 
 
 def test_csm3_two_across():
-    case = _fixed_dt(load_case(os.path.join(CASES, "csm3.xml"), dp=0.01), 2e-5)
+    case = _kick(_fixed_dt(load_case(os.path.join(CASES, "csm3.xml"), dp=0.01), 2e-5), 0.05)
     _compare(case, 5, "float64", 1e-12)
 
 
 def test_coupled_plate(tmp_path):
     xml = hydrostatic_plate(tmp_path / "h_Def.xml")
-    case = _fixed_dt(load_case(xml, variables=hydro_vars(across=2)), 1e-5)
+    case = _kick(_fixed_dt(load_case(xml, variables=hydro_vars(across=2)), 1e-5), 0.05)
     _compare(case, 3, "float64", 1e-12)
 
 
