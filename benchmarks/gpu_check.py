@@ -112,7 +112,7 @@ def time_case(label, path, dp=None, precision="float32", backend="cuda", steps=2
     n, _, _ = sim.advance(1e9, max_steps=steps)
     _sync()
     t_steps = time.perf_counter() - t0
-    # per operator: synchronise after every operation
+    # per operator: synchronise after every operation (the CPU backend's operations are synchronous)
     be = sim.backend
     ops = {}
     if profile_steps:
@@ -210,7 +210,7 @@ def main(argv=None):
             rows.append(time_case(label, path, dp=dp, precision=prec, backend=be, steps=steps, profile_steps=prof))
         except Exception as exc:   # one failing case must not lose the others' numbers
             rows.append({"case": label, "backend": be, "precision": prec, "error": f"{type(exc).__name__}: {exc}"[:200]})
-        print(table(rows[-1:]).splitlines()[-1], flush=True)
+        print(table(rows[-1:]).splitlines()[2], flush=True)
         report["rows"] = rows
         with open(os.path.join(a.out, "gpu_check.json"), "w") as fh:
             json.dump(report, fh, indent=1, default=str)

@@ -100,18 +100,29 @@ class Driver:
         self.backend.verlet_start()
 
     def verlet_update(self, dt, dtv, euler):
+        t0 = time.perf_counter()
         self.backend.verlet_update(dt, dtv, euler)
+        self._op_time("time step", t0)
 
     def symplectic_predict(self, dt):
+        t0 = time.perf_counter()
         self.backend.symplectic_predict(dt)
+        self._op_time("time step", t0)
 
     def symplectic_correct(self, dt):
+        t0 = time.perf_counter()
         self.backend.symplectic_correct(dt)
+        self._op_time("time step", t0)
+
+    def _op_time(self, name, t0):
+        self.op_timers[name] = self.op_timers.get(name, 0.0) + time.perf_counter() - t0
 
     def dt_variable(self):
         """DualSPHysics' variable time step: ``CFL * min(sqrt(h/|a|max), h/(max(c0, 10 |v|max) + h visc_max))``."""
         h = self.case.constants.h
+        t0 = time.perf_counter()
         acemax, velmax, viscmax = self.backend.maxima(self.dt_all)
+        self._op_time("dt maxima", t0)
         self.last_maxima = (acemax, velmax, viscmax)
         dt1 = math.sqrt(h / acemax) if acemax > 0 else math.inf
         dt2 = h / (max(self.case.constants.cs0, velmax * 10.0) + h * viscmax)
@@ -236,7 +247,9 @@ class Driver:
             return
         cs0 = self.case.constants.cs0
         p = self.case.parameters
+        t0 = time.perf_counter()
         res = self.backend.check(self.lo, self.hi, p["RhopOutMin"], p["RhopOutMax"], (BLOWUP_MACH * cs0) ** 2)
+        self._op_time("checks", t0)
         if res.worst == 0:
             return
         if res.worst >= 3:
