@@ -4,6 +4,7 @@ to float32 rounding in float32 (issue 19's acceptance list: a 2-D and a 3-D dam 
 across, a coupled plate, a moving boundary)."""
 import os
 
+
 import numpy as np
 import pytest
 
@@ -16,6 +17,9 @@ from sphflex.solver.simulation import Simulation
 from ..conftest import CASES, make_case
 from ..fsi_cases import hydro_vars, hydrostatic_plate
 from ..structure_cases import cantilever
+
+#: whole cases in the simulator take minutes: the validation tier
+pytestmark = pytest.mark.validation
 
 DAMBREAK3D = """
     <setmkfluid mk="0" />

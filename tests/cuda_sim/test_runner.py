@@ -5,11 +5,15 @@ import json
 import os
 
 import numpy as np
+import pytest
 
 from sphflex.runner import open_case, run
 
 from ..conftest import CASES
 from ..unit.io.test_resume import last_part, same_run
+
+#: whole cases in the simulator take minutes: the validation tier
+pytestmark = pytest.mark.validation
 
 QUIET = {"vtk": False, "echo": lambda s: None}
 
