@@ -9,7 +9,10 @@ nothing in the inner loop.
 ``KER``: 1 cubic spline, 2 Wendland.  ``VISC``: 0 none, 1 artificial, 2 laminar + SPS,
 3 laminar.  ``DDT``: 0 none, 1 Molteni, 2 Fourtakas, 3 Fourtakas full.
 
-Constants arrive as a tuple ``C`` in the working precision (:func:`pair_constants`).
+Constants arrive as a tuple ``C`` in the working precision (:func:`pair_constants`). The pair
+terms are the scalar functions of :mod:`sphflex.solver.physics.fluid` (shared with the CUDA
+kernels of :mod:`sphflex.cuda.fluid`); the loops here own the neighbour search, the buffers and
+the per-particle assembly.
 """
 from __future__ import annotations
 
@@ -150,7 +153,9 @@ def fluid_forces(KER, VISC, DDT, DIM, VW,
     memory with unsigned indices and no branches; it vectorises (``VW``: lanes per vector, the
     padding of the buffers). The maximum of the viscous dt term is reduced as an integer
     (``vq_scale`` units) for the same reason. The sums are kernel-shape weighted: ``bfac`` times
-    the neighbour mass (and the other constant factors) are applied once per particle.
+    the neighbour mass (and the other constant factors) are applied once per particle. The pair
+    terms are the functions of :mod:`sphflex.solver.physics.fluid` (inlined: the loop compiles
+    to the same vector code as when they were written out here).
     """
     literally(KER)
     literally(VISC)
@@ -227,9 +232,7 @@ def fluid_forces(KER, VISC, DDT, DIM, VW,
             rhoi = frho[i]
             inv_rhoi = C.one / rhoi
             pi_ = fpress[i]
-            tensi = zero
-            if KER == 1:   # Monaghan (2000) tensile correction of the cubic spline
-                tensi = pi_ / (rhoi * rhoi) * (C.tens_pos if pi_ > zero else C.tens_neg)
+            tensi = phys.fluid_tensile(KER, pi_, rhoi, C.tens_pos, C.tens_neg)   # (cubic spline only)
             txx = zero
             txy = zero
             txz = zero
@@ -270,36 +273,19 @@ def fluid_forces(KER, VISC, DDT, DIM, VW,
                 dvx = vxi - buf[3, k]
                 dvy = zero if DIM == 2 else vyi - buf[4, k]
                 dvz = vzi - buf[5, k]
-                dot = dx * dvx + dy * dvy + dz * dvz
-                prs = (pi_ + pj) * inv_rhoi * inv_rhoj
+                dot = phys.fluid_vel_dot_r(dx, dy, dz, dvx, dvy, dvz)
+                # (W / W(dp) of the tensile correction taken here, where the loop took it before
+                # its terms moved to physics.fluid: with the reassoc/contract flags the order of the
+                # instructions decides the rounding, and this order gives the same bits)
+                wr = zero
                 if KER == 1:
-                    w = phys.cubic_w(rr2, C.inv_h, C.alpha) * C.inv_wdp
-                    w = w * w
-                    tensj = pj * inv_rhoj * inv_rhoj * (C.tens_pos if pj > zero else C.tens_neg)
-                    prs += w * w * (tensi + tensj)
+                    wr = phys.cubic_w(rr2, C.inv_h, C.alpha) * C.inv_wdp
                 ar += sh * dot                        # v_ab . grad_a W_ab / bfac
-                re = rr2 + C.eta2
-                if VISC > 0:   # one division for both reciprocals: 1/a = b/(ab), 1/b = a/(ab)
-                    rsum = rhoi + rhoj
-                    inv_both = C.one / (re * rsum)
-                    inv_re = rsum * inv_both
-                else:
-                    inv_re = C.one / re
-                    inv_both = zero
-                inside = rr2 <= C.fourh2
-                qv = min(max(dot, zero) * inv_re * vq_scale, C.vq_cap)
-                vq = max(vq, np.int32(qv if inside else zero))   # (select: a bool factor would promote to float64)
-                # force per unit (bfac m_b shape): pressure (and artificial viscosity) along -r_ab
-                if VISC == 1:
-                    prs += phys.visc_artificial_unit(dot, inv_both, C.kav_ff)
-                fx = -prs * dx
-                fy = -prs * dy
-                fz = -prs * dz
-                if VISC >= 2:   # laminar: along v_ab
-                    kv = C.visc_ff * rr2 * inv_both
-                    fx += kv * dvx
-                    fy += kv * dvy
-                    fz += kv * dvz
+                inv_re, inv_both = phys.fluid_reciprocals(VISC, rr2, rhoi, rhoj, C.eta2)
+                qv = phys.fluid_visc_dt_quantum(dot, inv_re, rr2, C.fourh2, vq_scale, C.vq_cap)
+                vq = max(vq, np.int32(qv))
+                pav = phys.visc_artificial_unit(dot, inv_both, C.kav_ff) if VISC == 1 else zero
+                sxx = sxy = sxz = syy = syz = szz = zero
                 if VISC == 2:
                     sxx = txx + buf[9, k]
                     sxy = txy + buf[10, k]
@@ -307,25 +293,27 @@ def fluid_forces(KER, VISC, DDT, DIM, VW,
                     syy = tyy + buf[12, k]
                     syz = tyz + buf[13, k]
                     szz = tzz + buf[14, k]
-                    fx += sxx * dx + sxy * dy + sxz * dz
-                    fy += sxy * dx + syy * dy + syz * dz
-                    fz += sxz * dx + syz * dy + szz * dz
-                    sv = sh * inv_rhoj
-                    gxx += dvx * sv * dx
-                    gxy += (dvx * dy + dvy * dx) * sv
-                    gxz += (dvx * dz + dvz * dx) * sv
-                    gyy += dvy * sv * dy
-                    gyz += (dvy * dz + dvz * dy) * sv
-                    gzz += dvz * sv * dz
+                fx, fy, fz = phys.fluid_force_unit(KER, VISC, dx, dy, dz, dvx, dvy, dvz, rr2, pi_, pj, inv_rhoi,
+                                                   inv_rhoj, tensi, wr, pav, inv_both, C.visc_ff,
+                                                   sxx, sxy, sxz, syy, syz, szz, C.tens_pos, C.tens_neg)
                 ax += sh * fx
                 ay += sh * fy
                 az += sh * fz
-                if DDT == 1:
-                    dd += (rhoi - rhoj) * sh * rr2 * inv_re * inv_rhoj
-                elif DDT >= 2:
-                    psi = phys.ddt_fourtakas_psi(rhoi, rhoj, C.gx * dx + C.gy * dy + C.gz * dz, C.rho0_over_b,
-                                                 C.rh1, C.rh2, C.rh3)
-                    dd += psi * sh * rr2 * inv_re * inv_rhoj
+                if VISC == 2:
+                    u0, u1, u2, u3, u4, u5 = phys.fluid_velgrad_unit(dx, dy, dz, dvx, dvy, dvz, sh * inv_rhoj)
+                    gxx += u0
+                    gxy += u1
+                    gxz += u2
+                    gyy += u3
+                    gyz += u4
+                    gzz += u5
+                if DDT > 0:
+                    if DDT == 1:
+                        psi = rhoi - rhoj
+                    else:
+                        psi = phys.ddt_fourtakas_psi(rhoi, rhoj, C.gx * dx + C.gy * dy + C.gz * dz, C.rho0_over_b,
+                                                     C.rh1, C.rh2, C.rh3)
+                    dd += phys.fluid_ddt_unit(psi, sh, rr2, inv_re, inv_rhoj)
             ax *= C.mbf_f
             ay *= C.mbf_f
             az *= C.mbf_f
@@ -362,50 +350,31 @@ def fluid_forces(KER, VISC, DDT, DIM, VW,
                 dvx = vxi - bb[3, k]
                 dvy = zero if DIM == 2 else vyi - bb[4, k]
                 dvz = vzi - bb[5, k]
-                dot = dx * dvx + dy * dvy + dz * dvz
-                prs = (pi_ + pj) * inv_rhoi * inv_rhoj
+                dot = phys.fluid_vel_dot_r(dx, dy, dz, dvx, dvy, dvz)
+                wr = zero
                 if KER == 1:
-                    w = phys.cubic_w(rr2, C.inv_h, C.alpha) * C.inv_wdp
-                    w = w * w
-                    tensj = pj * inv_rhoj * inv_rhoj * (C.tens_pos if pj > zero else C.tens_neg)
-                    prs += w * w * (tensi + tensj)
+                    wr = phys.cubic_w(rr2, C.inv_h, C.alpha) * C.inv_wdp
                 br += sh * dot
-                re = rr2 + C.eta2
-                if VISC > 0:
-                    rsum = rhoi + rhoj
-                    inv_both = C.one / (re * rsum)
-                    inv_re = rsum * inv_both
-                else:
-                    inv_re = C.one / re
-                    inv_both = zero
-                inside = rr2 <= C.fourh2
-                qv = min(max(dot, zero) * inv_re * vq_scale, C.vq_cap)
-                vq = max(vq, np.int32(qv if inside else zero))   # (select: a bool factor would promote to float64)
-                nbound += np.int32(inside)
-                if VISC == 1:
-                    prs += phys.visc_artificial_unit(dot, inv_both, C.kav_fb)
-                fx = -prs * dx
-                fy = -prs * dy
-                fz = -prs * dz
-                if VISC >= 2:
-                    kv = C.visc_fb * rr2 * inv_both
-                    fx += kv * dvx
-                    fy += kv * dvy
-                    fz += kv * dvz
-                if VISC == 2:   # a wall carries no SPS stress of its own
-                    fx += txx * dx + txy * dy + txz * dz
-                    fy += txy * dx + tyy * dy + tyz * dz
-                    fz += txz * dx + tyz * dy + tzz * dz
-                    sv = sh * inv_rhoj
-                    hxx += dvx * sv * dx
-                    hxy += (dvx * dy + dvy * dx) * sv
-                    hxz += (dvx * dz + dvz * dx) * sv
-                    hyy += dvy * sv * dy
-                    hyz += (dvy * dz + dvz * dy) * sv
-                    hzz += dvz * sv * dz
+                inv_re, inv_both = phys.fluid_reciprocals(VISC, rr2, rhoi, rhoj, C.eta2)
+                qv = phys.fluid_visc_dt_quantum(dot, inv_re, rr2, C.fourh2, vq_scale, C.vq_cap)
+                vq = max(vq, np.int32(qv))
+                nbound += np.int32(rr2 <= C.fourh2)
+                pav = phys.visc_artificial_unit(dot, inv_both, C.kav_fb) if VISC == 1 else zero
+                # a wall carries no SPS stress of its own
+                fx, fy, fz = phys.fluid_force_unit(KER, VISC, dx, dy, dz, dvx, dvy, dvz, rr2, pi_, pj, inv_rhoi,
+                                                   inv_rhoj, tensi, wr, pav, inv_both, C.visc_fb,
+                                                   txx, txy, txz, tyy, tyz, tzz, C.tens_pos, C.tens_neg)
                 bx += sh * fx
                 by += sh * fy
                 bz += sh * fz
+                if VISC == 2:
+                    u0, u1, u2, u3, u4, u5 = phys.fluid_velgrad_unit(dx, dy, dz, dvx, dvy, dvz, sh * inv_rhoj)
+                    hxx += u0
+                    hxy += u1
+                    hxz += u2
+                    hyy += u3
+                    hyz += u4
+                    hzz += u5
             ace[i, 0] = ax + C.mbf_b * bx + C.gx
             ace[i, 1] = ay + C.mbf_b * by + C.gy
             ace[i, 2] = az + C.mbf_b * bz + C.gz
@@ -441,34 +410,20 @@ def reaction(KER, VISC, dx, dy, dz, rr2, rhoi, pi_, tensi, rhoj, pj, dvx, dvy, d
     stress (``VISC == 2``)."""
     zero = C.one - C.one
     fac = _fac(KER, rr2, C.inv_h, C.bfac)
-    prs = (pi_ + pj) / (rhoi * rhoj)
+    wr = zero
     if KER == 1:
-        w = phys.cubic_w(rr2, C.inv_h, C.alpha) * C.inv_wdp
-        w = w * w
-        tensj = pj / (rhoj * rhoj) * (C.tens_pos if pj > zero else C.tens_neg)
-        prs += w * w * (tensi + tensj)
+        wr = phys.cubic_w(rr2, C.inv_h, C.alpha) * C.inv_wdp
     inv_re = C.one / (rr2 + C.eta2)
     inv_rsum = C.one / (rhoi + rhoj)
-    cr = prs * C.massf
+    pav = zero
     if VISC == 1:
-        cr += phys.visc_artificial(dx * dvx + dy * dvy + dz * dvz, inv_re, C.h, C.visc_fb, inv_rsum, C.massf)
-    cr = -cr * fac
-    ax = cr * dx
-    ay = cr * dy
-    az = cr * dz
+        pav = phys.visc_artificial(phys.fluid_vel_dot_r(dx, dy, dz, dvx, dvy, dvz), inv_re, C.h, C.visc_fb,
+                                   inv_rsum, C.massf)
+    kv = zero
     if VISC >= 2:
         kv = phys.visc_laminar(inv_re, C.visc_fb, inv_rsum, C.massf, fac * rr2)
-        ax += kv * dvx
-        ay += kv * dvy
-        az += kv * dvz
-    if VISC == 2:
-        frx = fac * dx
-        fry = fac * dy
-        frz = fac * dz
-        ax += C.massf * (txx * frx + txy * fry + txz * frz)
-        ay += C.massf * (txy * frx + tyy * fry + tyz * frz)
-        az += C.massf * (txz * frx + tyz * fry + tzz * frz)
-    return ax, ay, az
+    return phys.fluid_reaction_unit(KER, VISC, dx, dy, dz, dvx, dvy, dvz, rr2, fac, wr, rhoi, pi_, tensi, rhoj, pj,
+                                    pav, kv, txx, txy, txz, tyy, tyz, tzz, C.massf, C.tens_pos, C.tens_neg)
 
 
 @njit(parallel=True)
@@ -509,9 +464,7 @@ def bound_interaction(KER, VISC, DIM, FSI, bpos, bvel, brho, bpress, bcellstart,
             gz = zero
             rhoi = brho[i]
             pi_ = bpress[i]
-            tensi = zero
-            if KER == 1:
-                tensi = pi_ / (rhoi * rhoi) * (C.tens_pos if pi_ > zero else C.tens_neg)
+            tensi = phys.fluid_tensile(KER, pi_, rhoi, C.tens_pos, C.tens_neg)
             for zz in range(z0, z1 + 1):
                 for yy in range(y0, y1 + 1):
                     base = ncx * (yy + ncy * zz)
@@ -524,7 +477,7 @@ def bound_interaction(KER, VISC, DIM, FSI, bpos, bvel, brho, bpress, bcellstart,
                         dvy = vyi - fvel[j, 1]
                         dvz = vzi - fvel[j, 2]
                         fac = _fac(KER, rr2, C.inv_h, C.bfac)
-                        ar += C.massf * (dvx * dx + dvy * dy + dvz * dz) * fac
+                        ar += C.massf * phys.fluid_vel_dot_r(dx, dy, dz, dvx, dvy, dvz) * fac
                         if FSI:
                             if force:
                                 gx += C.massf * dx * fac

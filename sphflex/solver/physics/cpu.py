@@ -1,6 +1,6 @@
 """The physics functions compiled for the CPU backend."""
 from .._numba import device
-from . import density_diffusion, eos, kernels, sps, tlsph, viscosity
+from . import density_diffusion, eos, fluid, kernels, sps, tlsph, viscosity
 
 wendland_shape = device(kernels.wendland_shape)
 wendland_fac = device(kernels.wendland_fac)
@@ -21,3 +21,11 @@ pk1 = device(tlsph.pk1)
 strain_energy_density = device(tlsph.strain_energy_density)
 hourglass_factor = device(tlsph.hourglass_factor)
 von_mises = device(tlsph.von_mises)
+fluid_vel_dot_r = device(fluid.vel_dot_r)
+fluid_tensile = device(fluid.tensile)
+fluid_reciprocals = device(fluid.reciprocals)
+fluid_visc_dt_quantum = device(fluid.visc_dt_quantum)
+fluid_force_unit = device(fluid.force_unit)
+fluid_velgrad_unit = device(fluid.velgrad_unit)
+fluid_ddt_unit = device(fluid.ddt_unit)
+fluid_reaction_unit = device(fluid.reaction_unit)
