@@ -274,8 +274,11 @@ def fluid_forces(KER, VISC, DDT, DIM, VW,
                 dvy = zero if DIM == 2 else vyi - buf[4, k]
                 dvz = vzi - buf[5, k]
                 dot = phys.fluid_vel_dot_r(dx, dy, dz, dvx, dvy, dvz)
+                # (W / W(dp) of the tensile correction taken here, where the loop took it before
+                # its terms moved to physics.fluid: with the reassoc/contract flags the order of the
+                # instructions decides the rounding, and this order gives the same bits)
                 wr = zero
-                if KER == 1:   # W / W(dp) of the tensile correction
+                if KER == 1:
                     wr = phys.cubic_w(rr2, C.inv_h, C.alpha) * C.inv_wdp
                 ar += sh * dot                        # v_ab . grad_a W_ab / bfac
                 inv_re, inv_both = phys.fluid_reciprocals(VISC, rr2, rhoi, rhoj, C.eta2)
@@ -349,7 +352,7 @@ def fluid_forces(KER, VISC, DDT, DIM, VW,
                 dvz = vzi - bb[5, k]
                 dot = phys.fluid_vel_dot_r(dx, dy, dz, dvx, dvy, dvz)
                 wr = zero
-                if KER == 1:   # W / W(dp) of the tensile correction
+                if KER == 1:
                     wr = phys.cubic_w(rr2, C.inv_h, C.alpha) * C.inv_wdp
                 br += sh * dot
                 inv_re, inv_both = phys.fluid_reciprocals(VISC, rr2, rhoi, rhoj, C.eta2)
