@@ -358,7 +358,8 @@ class CUDAState(Backend):
     def structure_density(self, dt):
         b = self.b
         if b.n and self.f.n:
-            fl.structure_density(b.rho, b.rho_m1, b.drho, b.vel, b.fsirow, self.vbar, self.fsi_acc, dt, self.rho0)
+            fl.structure_density(b.rho, b.rho_m1, b.drho, b.vel, b.fsirow, self.vbar, self.fsi_acc, self.dtype.type(dt),
+                                 self.dtype.type(self.rho0))
 
     def advance_structure(self, integ, t, t_stop, max_steps, dtmin, dtfixed, vlim_mach, move_clamps):
         b, db = self.bodies[0], self.dbodies[0]

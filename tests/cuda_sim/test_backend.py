@@ -16,7 +16,6 @@ from sphflex.solver.simulation import Simulation
 
 from ..conftest import CASES, make_case
 from ..fsi_cases import hydro_vars, hydrostatic_plate
-from ..structure_cases import cantilever
 
 #: whole cases in the simulator take minutes: the validation tier
 pytestmark = pytest.mark.validation

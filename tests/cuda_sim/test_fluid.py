@@ -123,10 +123,13 @@ def _gpu_state(s):
                            fcs=dev(s.fcs), bcs=dev(s.bcs), fsirow=dev(b.fsirow))
 
 
-#: (KER, VISC, DDT, DIM, precision): every value of every flag, 2-D and 3-D, the three precisions
-FLUID = [(2, 1, 2, 2, "f64"), (2, 2, 3, 2, "f64"), (2, 2, 1, 2, "f64"), (1, 3, 0, 3, "f64"), (2, 0, 0, 2, "f64"),
-         (1, 2, 1, 3, "f64"), (1, 1, 2, 2, "f64"), (2, 1, 2, 2, "f32"), (1, 2, 1, 3, "f32"), (2, 2, 3, 2, "mixed"),
-         (1, 3, 0, 3, "mixed")]
+#: (KER, VISC, DDT, DIM, precision): every value of every flag, 2-D and 3-D, the three precisions,
+#: in few CPU specialisations (each costs ~50 s of numba compilation on a cold cache): the quick
+#: tier runs the dam break's (compiled there anyway), the validation tier the rest
+_V = pytest.mark.validation
+FLUID = [(2, 1, 2, 2, "f64"), pytest.param(2, 2, 3, 2, "f64", marks=_V), pytest.param(2, 2, 3, 2, "mixed", marks=_V),
+         pytest.param(1, 3, 0, 3, "f64", marks=_V), pytest.param(1, 3, 0, 3, "mixed", marks=_V),
+         pytest.param(1, 0, 1, 3, "f32", marks=_V), (2, 1, 2, 2, "f32")]
 
 
 @pytest.mark.parametrize("KER,VISC,DDT,DIM,prec", FLUID)
@@ -164,9 +167,10 @@ def test_fluid_forces_match_cpu(KER, VISC, DDT, DIM, prec):
     assert np.abs(ace).max() > 1.0 and np.abs(drho).max() > 0.0 and vdt.max() > 0.0   # not a test of zeros
 
 
-#: (KER, VISC, DIM, FSI, precision)
-BOUND = [(2, 1, 2, False, "f64"), (2, 2, 2, True, "f64"), (1, 3, 3, True, "f64"), (2, 0, 3, True, "f64"),
-         (1, 2, 3, False, "f64"), (1, 1, 2, True, "f64"), (2, 1, 2, True, "f32"), (2, 2, 3, True, "mixed")]
+#: (KER, VISC, DIM, FSI, precision): as FLUID
+BOUND = [(2, 1, 2, False, "f64"), pytest.param(2, 2, 2, True, "f64", marks=_V),
+         pytest.param(2, 2, 2, True, "mixed", marks=_V), pytest.param(1, 3, 3, True, "f64", marks=_V),
+         pytest.param(1, 0, 3, False, "f32", marks=_V)]
 
 
 @pytest.mark.parametrize("KER,VISC,DIM,FSI,prec", BOUND)

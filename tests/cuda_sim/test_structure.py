@@ -12,7 +12,6 @@ import contextlib
 import dataclasses
 import math
 import re
-import types
 
 import numpy as np
 import pytest
@@ -23,7 +22,6 @@ from sphflex.cuda import _cuda
 from sphflex.cuda import structure as G
 from sphflex.solver import coupling
 from sphflex.solver import structure as S
-from sphflex.solver.physics import tlsph
 from tests.structure_cases import cantilever
 
 MODES = ("f64", "f32", "mixed")
