@@ -26,7 +26,8 @@ from numba import cuda
 
 from ..errors import CaseError
 from ..solver import interactions as ia
-from ..solver.cpu_state import FluidView, body_rows, build_groups, positions_in, snapshot_arrays
+from ..solver.cpu_state import (FluidView, body_rows, build_groups, host_checkpoint, host_restore, positions_in,
+                                snapshot_arrays)
 from ..solver.neighbours import Grid
 from ..solver.physics.kernels import kernel_constants
 from ..solver.protocol import Backend, CheckResult
@@ -212,16 +213,20 @@ class CUDAState(Backend):
         else:
             self.bcellstart = cuda.to_device(np.zeros(self.grid.ncells + 1, dtype=np.int64))
 
-    def _drive(self, t):
-        """The driven table at ``t`` and the boundary rows from it (no re-sort)."""
-        m = self.motion
+    def _apply_motion(self, t):
+        """The moving blocks' rows of the driven table at ``t`` (one pose upload and launch per block)."""
         k0 = 0
-        for motion, sel in m.motions:
+        for motion, sel in self.motion.motions:
             n = len(sel)
             pose = cuda.to_device(_pose_vector(motion.pose(t)))
             _cuda.kernel(make_apply_pose, str(self.ptype))[_cuda.blocks(n), _cuda.THREADS](
                 self.X0, k0, n, pose, self.dpos, self.dvel)
             k0 += n
+
+    def _drive(self, t):
+        """The driven table at ``t`` and the boundary rows from it (no re-sort)."""
+        m = self.motion
+        self._apply_motion(t)
         if self.coupled:
             for b, db, off in zip(self.bodies, self.dbodies, m.body_offset):
                 st.table_rows(b.ns, off, db.pos, db.vel, self.dpos, self.dvel)
@@ -307,14 +312,7 @@ class CUDAState(Backend):
     def clamp_motion(self, t):
         if not self._clamp_rows:
             return
-        m = self.motion
-        k0 = 0
-        for motion, sel in m.motions:
-            n = len(sel)
-            pose = cuda.to_device(_pose_vector(motion.pose(t)))
-            _cuda.kernel(make_apply_pose, str(self.ptype))[_cuda.blocks(n), _cuda.THREADS](
-                self.X0, k0, n, pose, self.dpos, self.dvel)
-            k0 += n
+        self._apply_motion(t)
         for k, trow, rows in self._clamp_rows:
             db = self.dbodies[k]
             _cuda.kernel(make_rows_from_table)[_cuda.blocks(trow.shape[0]), _cuda.THREADS](
@@ -483,19 +481,10 @@ class CUDAState(Backend):
     def checkpoint_arrays(self):
         self._pull_groups()
         self._pull_bodies()
-        groups = {g.name: (g.n, {name: getattr(g, name) for name in g.names}) for g in (self.hf, self.hb)}
-        groups["bodies"] = [{k: v for k, v in vars(b).items() if isinstance(v, np.ndarray)} for b in self.bodies]
-        return groups
+        return host_checkpoint(self.hf, self.hb, self.bodies)
 
     def load_checkpoint(self, arrays):
-        for g in (self.hf, self.hb):
-            n, arrs = arrays[g.name]
-            g.restore(arrs, n)
-        for b, d in zip(self.bodies, arrays["bodies"]):
-            for name, v in d.items():
-                cur = getattr(b, name, None)
-                if isinstance(cur, np.ndarray):
-                    cur[...] = v
+        host_restore(arrays, self.hf, self.hb, self.bodies)
         self.f = cl.DeviceGroup.from_group(self.hf, self._group_dtypes(self.hf))
         self.b = cl.DeviceGroup.from_group(self.hb, self._group_dtypes(self.hb))
         for b, db in zip(self.bodies, self.dbodies):

@@ -177,6 +177,25 @@ def positions_in(ids, bodies, groups):
     return out
 
 
+def host_checkpoint(fluid, bound, bodies):
+    """The checkpoint arrays of host groups and bodies (:meth:`Backend.checkpoint_arrays`)."""
+    groups = {g.name: (g.n, {name: getattr(g, name) for name in g.names}) for g in (fluid, bound)}
+    groups["bodies"] = [{k: v for k, v in vars(b).items() if isinstance(v, np.ndarray)} for b in bodies]
+    return groups
+
+
+def host_restore(arrays, fluid, bound, bodies):
+    """Put checkpoint arrays back into host groups and bodies."""
+    for g in (fluid, bound):
+        n, arrs = arrays[g.name]
+        g.restore(arrs, n)
+    for b, d in zip(bodies, arrays["bodies"]):
+        for name, v in d.items():
+            cur = getattr(b, name, None)
+            if isinstance(cur, np.ndarray):
+                cur[...] = v
+
+
 class FluidView:
     """What the gauges measure on: host groups with the grid and the pair constants."""
 
@@ -516,19 +535,10 @@ class CPUState(GroupUpdates, Backend):
 
     # -- checkpoints ---------------------------------------------------------------------------------------
     def checkpoint_arrays(self):
-        groups = {g.name: (g.n, {name: getattr(g, name) for name in g.names}) for g in (self.fluid, self.bound)}
-        groups["bodies"] = [{k: v for k, v in vars(b).items() if isinstance(v, np.ndarray)} for b in self.bodies]
-        return groups
+        return host_checkpoint(self.fluid, self.bound, self.bodies)
 
     def load_checkpoint(self, arrays):
-        for g in (self.fluid, self.bound):
-            n, arrs = arrays[g.name]
-            g.restore(arrs, n)
-        for b, d in zip(self.bodies, arrays["bodies"]):
-            for name, v in d.items():
-                cur = getattr(b, name, None)
-                if isinstance(cur, np.ndarray):
-                    cur[...] = v
+        host_restore(arrays, self.fluid, self.bound, self.bodies)
         self._sort_bound()
         self.motion.time = None
 
