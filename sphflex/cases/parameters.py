@@ -84,7 +84,7 @@ HANDLING = {
     "Boundary": ("used", "1 DBC; 2 (mDBC) is refused by the run"),
     "SlipMode": ("harmless", "read by mDBC only, which is refused; DualSPHysics ignores it with DBC"),
     "NoPenetration": ("harmless", "read by mDBC only, which is refused; DualSPHysics ignores it with DBC"),
-    "StepAlgorithm": ("used", "solver/simulation.py, scene"),
+    "StepAlgorithm": ("used", "solver/driver.py, scene"),
     "VerletSteps": ("used", "the Verlet scheme's Euler step interval"),
     "Kernel": ("used", "solver and post"),
     "ViscoTreatment": ("used", "solver/interactions.py"),

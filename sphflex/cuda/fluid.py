@@ -9,7 +9,7 @@ buffers) and the same semantics; the pair terms are the same source,
 * One thread per target particle; every pair loop is a gather (each thread writes only its own
   particle's outputs), so results do not depend on the launch configuration.
 * The particles are sorted by cell (``sphflex.solver.neighbours.cell_list`` and
-  ``Group.permute``, as ``Simulation.interact`` does): a thread finds its own cell by a binary
+  ``Group.permute``, as ``CPUState.sort_fluid`` does): a thread finds its own cell by a binary
   search of its index in ``cellstart`` (length ``ncells + 1``), so the kernels need no per-particle
   cell array; it then visits the neighbour cells in the CPU's order (``_ranges``: z rows, then y
   rows, each row's x range contiguous in memory), the fluid neighbours first, then the boundary

@@ -13,8 +13,8 @@ Each CPU loop has a kernel here with the same sums in the same order, one thread
 * the reductions the host reads: :func:`maxima` (``body_maxima``), :func:`check` (``body_ok``);
 * the coupling rows: :func:`drive_rows` (``coupling._drive_rows``), :func:`table_rows` (a body's
   rows of the driven table, ``BoundaryDriver.drive_bound``), :func:`fsi_ext` (the fluid force on a
-  body, ``Simulation.interact``), :func:`verlet_ext` (the Verlet impulse of
-  ``Simulation.advance_bodies``), :func:`vbar` (the structure velocity over a step);
+  body, ``CPUState.fsi_forces``), :func:`verlet_ext` (the Verlet impulse of
+  ``CPUState.bodies_advance``), :func:`vbar` (the structure velocity over a step);
 * :func:`advance` (``advance_body``): a host loop of the kernels above that reads back only the
   reductions each step.
 
@@ -685,20 +685,20 @@ def table_rows(ns, off, pos, vel, dpos, dvel):
 
 
 def fsi_ext(ns, off, fsi_acc, inv_mass_ratio, ext):
-    """``Simulation.interact`` (coupled): ``ext = fsi_acc[off:off + ns, :3] * inv_mass_ratio``."""
+    """``CPUState.fsi_forces`` (coupled): ``ext = fsi_acc[off:off + ns, :3] * inv_mass_ratio``."""
     FT = _ft(ext)
     _cuda.kernel(make_fsi_ext, FT)[blocks(ns), THREADS](ns, off, fsi_acc, inv_mass_ratio, ext)
 
 
 def verlet_ext(ns, ext, ext_prev, impulse):
-    """``Simulation.advance_bodies`` (Verlet): ``ext = 2 ext - ext_prev`` if ``impulse`` (not the
+    """``CPUState.bodies_advance`` (Verlet): ``ext = 2 ext - ext_prev`` if ``impulse`` (not the
     scheme's Euler step), then ``ext_prev = ext``."""
     FT = _ft(ext)
     _cuda.kernel(make_verlet_ext, bool(impulse), FT)[blocks(ns), THREADS](ns, ext, ext_prev)
 
 
 def vbar(ns, off, pos, pos_n, dt, out):
-    """``Simulation.advance_bodies`` (Verlet): ``out[off:off + ns] = (pos - pos_n)[:ns] * (1/dt)``."""
+    """``CPUState.bodies_advance`` (Verlet): ``out[off:off + ns] = (pos - pos_n)[:ns] * (1/dt)``."""
     FT = _ft(out)
     _cuda.kernel(make_vbar, FT)[blocks(ns), THREADS](ns, off, pos, pos_n, _scalar(FT)(1.0 / dt), out)
 

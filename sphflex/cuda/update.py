@@ -409,7 +409,7 @@ def _reduce(first, K, dtype, args, n, threads):
 
 
 def maxima(ace, vel, viscdt, threads=None):
-    """``simulation._maxima``: ``(|a|max, |v|max, viscdt max)`` as host floats (one read of
+    """``cpu_state._maxima``: ``(|a|max, |v|max, viscdt max)`` as host floats (one read of
     three numbers); the square roots are taken on the host in float64, as the CPU's."""
     n = ace.shape[0]
     if not n:
@@ -419,7 +419,7 @@ def maxima(ace, vel, viscdt, threads=None):
 
 
 def vmax(vel, threads=None):
-    """``simulation._vmax``: the largest ``|v|`` as a host float."""
+    """``cpu_state._vmax``: the largest ``|v|`` as a host float."""
     n = vel.shape[0]
     if not n:
         return 0.0
@@ -428,7 +428,7 @@ def vmax(vel, threads=None):
 
 
 def check_fluid(pos, rho, vel, lo, hi, rmin, rmax, vlim2, code):
-    """``simulation._check_fluid``: fills the int8 device array ``code`` as the CPU and returns
+    """``cpu_state._check_fluid``: fills the int8 device array ``code`` as the CPU and returns
     ``(worst, n_out, n_rho, n_bad, first_bad)``: the largest code, the counts of codes 1 (out of
     the domain) and 2 (density out of range), the count of codes >= 3 (NaN/inf, too fast) and
     the smallest index with a code >= 3 (-1 if none): one read of five integers. ``lo``/``hi``

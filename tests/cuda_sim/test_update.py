@@ -1,5 +1,5 @@
 """The device integrator updates, dt maxima and fluid checks (sphflex.cuda.update) against the
-CPU functions (integrators._verlet_fluid ..., simulation._maxima, _vmax, _check_fluid), in
+CPU functions (integrators._verlet_fluid ..., cpu_state._maxima, _vmax, _check_fluid), in
 numba's CUDA simulator, on random states in float64, float32 and mixed precision (float64
 positions, float32 otherwise: the CPU functions compiled for the same mixed arrays are the
 reference, and the documented position rule is checked bit for bit)."""
@@ -12,7 +12,7 @@ from numba import cuda
 from sphflex.cuda import cells as dc
 from sphflex.cuda import update as du
 from sphflex.solver import integrators as it
-from sphflex.solver import simulation as sim
+from sphflex.solver import cpu_state as sim
 from sphflex.solver.state import Group
 
 N = 301                     # not a multiple of the block size: a partial last block
