@@ -321,6 +321,8 @@ def _finish(w, info, sim, t_start, t_loop, first_step_s, step_times, parts):
         "wall_per_sim_s": ((loop - (first_step_s or 0.0)) / (sim.time - info["t_leg_start"])
                            if sim.time > info["t_leg_start"] else None),
         "sections_s": dict(sim.timers),
+        # seconds per operator of the scene plan (on a GPU: launch time unless synchronised)
+        "operators_s": dict(sim.op_timers),
         "dt_min_clamped": sim.integrator.dt_min_hits,
     }
     w.log("")
