@@ -1,12 +1,11 @@
 """Runs tests/cuda_sim (the CUDA kernels in numba's simulator against the CPU backend) in a
 process of its own: the simulator must be on before numba.cuda is first imported, and this
 process compiles real PTX. The kernel-level files run in the quick tier; the whole small cases
-(tests/cuda_sim/test_backend.py, test_runner.py: minutes in the simulator) in the validation tier."""
+(tests/cuda_sim/test_backend.py, test_runner.py: minutes in the simulator) in the validation tier
+(tests/validation/cuda_simulator)."""
 import os
 import subprocess
 import sys
-
-import pytest
 
 from tests.conftest import ROOT
 
@@ -23,9 +22,3 @@ def _suite(marker):
 
 def test_cuda_kernels_in_the_simulator():
     _suite("not validation")
-
-
-@pytest.mark.validation
-def test_cuda_whole_cases_in_the_simulator():
-    out = _suite("validation")
-    assert "deselected" in out or " passed" in out
