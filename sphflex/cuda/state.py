@@ -157,7 +157,6 @@ class CUDAState(Backend):
         self.C = ia.pair_constants(case, self.kc, ft)
         self.vq_scale = ft.type(1e6 * c.h / c.cs0)
         # device side
-        self._dtypes = {}
         self.f = cl.DeviceGroup.from_group(self.hf, self._group_dtypes(self.hf))
         self.b = cl.DeviceGroup.from_group(self.hb, self._group_dtypes(self.hb))
         self.dbodies = [_DeviceBody(b, ft, pt) for b in self.bodies]

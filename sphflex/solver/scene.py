@@ -135,7 +135,3 @@ class Scene:
     def to_list(self) -> list:
         """The plan as JSON-able rows (``sphflex check --json``'s ``operators``)."""
         return [{"name": o.name, "detail": o.detail, "calls": list(o.calls)} for o in self.operators]
-
-    def step_operators(self) -> set:
-        """The operator names a time step runs (all but the output-time ones)."""
-        return {o.name for o in self.operators if o.name != "gauges"}
