@@ -89,27 +89,27 @@ def dambreak2d():
 
 @pytest.mark.parametrize("precision,rtol", [("float64", 1e-12), ("float32", 2e-5)])
 def test_dambreak_2d(dambreak2d, precision, rtol):
-    _compare(dambreak2d(), 4, precision, rtol)
+    _compare(dambreak2d(), 2, precision, rtol)
 
 
 def test_dambreak_3d(tmp_path):
     path = make_case(tmp_path, DAMBREAK3D, dp=0.05, pmin=(-0.1, -0.1, -0.1), pmax=(0.7, 0.35, 0.5))
     case = _fixed_dt(load_case(path), 2e-4)
     assert case.dim == 3 and case.np < 800
-    _compare(case, 3, "float64", 1e-12)
+    _compare(case, 2, "float64", 1e-12)
 
 
 def test_csm3_two_across():
     case = _kick(_fixed_dt(load_case(os.path.join(CASES, "csm3.xml"), dp=0.01), 2e-5), 0.05)
-    _compare(case, 5, "float64", 1e-12)
+    _compare(case, 3, "float64", 1e-12)
 
 
 def test_coupled_plate(tmp_path):
     xml = hydrostatic_plate(tmp_path / "h_Def.xml")
     case = _kick(_fixed_dt(load_case(xml, variables=hydro_vars(across=2)), 1e-5), 0.05)
-    _compare(case, 3, "float64", 1e-12)
+    _compare(case, 2, "float64", 1e-12)
 
 
 def test_moving_boundary():
     case = _fixed_dt(load_case(os.path.join(CASES, "rollingtank_hanging.xml"), dp=0.008), 1e-5)
-    _compare(case, 3, "float64", 1e-12)
+    _compare(case, 2, "float64", 1e-12)

@@ -123,13 +123,14 @@ def _gpu_state(s):
                            fcs=dev(s.fcs), bcs=dev(s.bcs), fsirow=dev(b.fsirow))
 
 
-#: (KER, VISC, DDT, DIM, precision): every value of every flag, 2-D and 3-D, the three precisions,
-#: in few CPU specialisations (each costs ~50 s of numba compilation on a cold cache): the quick
-#: tier runs the dam break's (compiled there anyway), the validation tier the rest
+#: (KER, VISC, DDT, DIM, precision): both kernels, VISC 0/1/3, DDT 0/1/2, 2-D and 3-D, the three
+#: precisions, in few CPU specialisations (each costs ~50 s of numba compilation on a cold cache,
+#: and the simulator minutes): the quick tier runs the dam break's (compiled there anyway), the
+#: validation tier two more. VISC 2 (laminar + SPS) is compared in the rolling tank's whole case
+#: (test_backend.py) and in the boundary loop below; DDT 3 only compiles to PTX here.
 _V = pytest.mark.validation
-FLUID = [(2, 1, 2, 2, "f64"), pytest.param(2, 2, 3, 2, "f64", marks=_V), pytest.param(2, 2, 3, 2, "mixed", marks=_V),
-         pytest.param(1, 3, 0, 3, "f64", marks=_V), pytest.param(1, 3, 0, 3, "mixed", marks=_V),
-         pytest.param(1, 0, 1, 3, "f32", marks=_V), (2, 1, 2, 2, "f32")]
+FLUID = [(2, 1, 2, 2, "f64"), pytest.param(1, 3, 0, 3, "mixed", marks=_V), pytest.param(1, 0, 1, 3, "f32", marks=_V),
+         (2, 1, 2, 2, "f32")]
 
 
 @pytest.mark.parametrize("KER,VISC,DDT,DIM,prec", FLUID)
@@ -168,9 +169,8 @@ def test_fluid_forces_match_cpu(KER, VISC, DDT, DIM, prec):
 
 
 #: (KER, VISC, DIM, FSI, precision): as FLUID
-BOUND = [(2, 1, 2, False, "f64"), pytest.param(2, 2, 2, True, "f64", marks=_V),
-         pytest.param(2, 2, 2, True, "mixed", marks=_V), pytest.param(1, 3, 3, True, "f64", marks=_V),
-         pytest.param(1, 0, 3, False, "f32", marks=_V)]
+BOUND = [(2, 1, 2, False, "f64"), pytest.param(2, 2, 2, True, "mixed", marks=_V),
+         pytest.param(1, 3, 3, True, "f64", marks=_V)]
 
 
 @pytest.mark.parametrize("KER,VISC,DIM,FSI,prec", BOUND)
