@@ -155,6 +155,7 @@ class CUDAState(Backend):
         self.grid = Grid(case.domain.posmin, case.domain.posmax, 2.0 * c.h, case.dim, reach=reach)
         self.kc = kernel_constants(scene.kernel, case.dim, c.h, c.dp)
         self.C = ia.pair_constants(case, self.kc, ft)
+        self.C_host = ia.pair_constants(case, self.kc, pt)     # for the host-side gauges and forces
         self.vq_scale = ft.type(1e6 * c.h / c.cs0)
         # device side
         self.f = cl.DeviceGroup.from_group(self.hf, self._group_dtypes(self.hf))
@@ -445,8 +446,11 @@ class CUDAState(Backend):
         return snapshot_arrays(self.case, self.hf, self.hb, self.bodies, self.coupled)
 
     def positions_of(self, ids):
-        self._pull_groups()
+        # a probe on a structure (the usual tip probe) needs the bodies' rows only
         self._pull_bodies()
+        in_bodies = np.isin(np.asarray(ids), np.concatenate([b.idx[:b.ns] for b in self.bodies] or [[]]))
+        if not in_bodies.all():
+            self._pull_groups()
         return positions_in(ids, self.bodies, (self.hf, self.hb))
 
     def fluid_force_on(self, mk, center, t):
@@ -460,7 +464,7 @@ class CUDAState(Backend):
         if not len(sel) or not f.n:
             return np.zeros(3), np.zeros(3)
         sc = self.scene
-        C = ia.pair_constants(self.case, self.kc, f.dtype)
+        C = self.C_host
         tau = f.tau if sc.visc == 2 else np.zeros((0, 6), dtype=f.dtype)
         force, moment, _ = fluid_force(sc.kernel, sc.visc, sc.dim, C, self.grid, f.pos, f.vel, f.rho, tau,
                                        b.pos[sel], b.vel[sel], b.rho[sel], self.case.constants.massbound, center)
@@ -473,8 +477,7 @@ class CUDAState(Backend):
 
     def fluid_view(self):
         self._pull_groups()
-        C = ia.pair_constants(self.case, self.kc, self.hf.dtype)
-        return FluidView(self.hf, self.hb, self.grid, C, self.kc, self.scene, self.case)
+        return FluidView(self.hf, self.hb, self.grid, self.C_host, self.kc, self.scene, self.case)
 
     # -- checkpoints -------------------------------------------------------------------------------------------
     def checkpoint_arrays(self):

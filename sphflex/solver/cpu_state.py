@@ -482,7 +482,9 @@ class CPUState(GroupUpdates, Backend):
             return res
         code = np.empty(f.n, dtype=np.int8)
         t = f.dtype.type
-        _check_fluid(f.pos, f.rho, f.vel, lo.astype(f.dtype), hi.astype(f.dtype), t(rmin), t(rmax), t(vlim2), code)
+        if getattr(self, "_box", None) is None:      # the domain in the working precision, once
+            self._box = (lo.astype(f.dtype), hi.astype(f.dtype))
+        _check_fluid(f.pos, f.rho, f.vel, self._box[0], self._box[1], t(rmin), t(rmax), t(vlim2), code)
         res.worst = int(code.max())
         if res.worst == 0:
             return res
