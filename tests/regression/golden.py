@@ -36,6 +36,8 @@ RUNS = {
                                                 "across": "4", "freeboard": "0.02", "tmax": "0.01"}, "tmax": 0.01},
     "rollingtank_deep": {"dp": 0.004, "tmax": 0.01, "substeps": 0},
     "rollingtank_hanging": {"dp": 0.004, "tmax": 0.01, "substeps": 0},
+    "cantilever3d": {"tmax": 0.005},
+    "csm3_3d": {"tmax": 0.005},
 }
 
 #: cases that ``sphflex run`` refuses, with a piece of the message it gives

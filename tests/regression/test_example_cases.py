@@ -12,7 +12,8 @@ from ..conftest import CASES
 
 EXPECTED = {"dambreak2d": 21001, "csm3": 699, "csm3_native": 625, "csm1_static": 699, "dambreak_fsi2d": 29001, "rollingtank_deep": 83248,
             "hydrostatic_plate": 85022, "hydrostatic_plate_gencase": 86079,
-            "rollingtank_hanging": 50022, "turekhron_fsi2": 173400}
+            "rollingtank_hanging": 50022, "turekhron_fsi2": 173400,
+            "cantilever3d": 1125, "csm3_3d": 3429}
 
 
 def test_every_case_is_listed():
