@@ -2,26 +2,8 @@
 from __future__ import annotations
 
 import numpy as np
-from numba import prange
 
-from ._numba import njit
 from .neighbours import permute
-
-
-@njit(parallel=True)
-def _permute_all(order, src2, dst2, src1, dst1, srci, dsti):
-    """Reorder several arrays by ``order`` in one parallel region."""
-    for i in prange(order.shape[0]):
-        j = order[i]
-        for a in range(len(src2)):
-            s = src2[a]
-            d = dst2[a]
-            for k in range(s.shape[1]):
-                d[i, k] = s[j, k]
-        for a in range(len(src1)):
-            dst1[a][i] = src1[a][j]
-        for a in range(len(srci)):
-            dsti[a][i] = srci[a][j]
 
 
 class Group:
@@ -61,40 +43,30 @@ class Group:
         return tuple(self._names)
 
     def permute(self, order):
-        """Reorder every array by ``order`` (a permutation), reusing spare buffers; float arrays
-        of the group's precision and integer arrays go through one parallel loop."""
-        groups = {"f2": ([], []), "f1": ([], []), "i1": ([], [])}
-        others = []
+        """Reorder every array by ``order`` (a permutation).
+
+        Arrays of the same shape and dtype share one spare buffer: the first is gathered into
+        the spare, the next into the buffer the first left, and so on, so a sort holds one extra
+        array per shape (e.g. one ``(n, 3)`` for positions, velocities and their start-of-step
+        copies) instead of a spare for every array: about 80 B per particle less in a 3-D
+        float64 fluid with the Symplectic scheme."""
+        classes = {}
         for name in self._names:
             a = getattr(self, name)
-            spare = self._spare.get(name)
-            if spare is None or spare.shape != a.shape or spare.dtype != a.dtype:
-                spare = np.empty_like(a)
-            if a.dtype == self.dtype and a.ndim == 2:
-                key = "f2"
-            elif a.dtype == self.dtype and a.ndim == 1:
-                key = "f1"
-            elif a.dtype == np.int64 and a.ndim == 1:
-                key = "i1"
-            else:
-                key = None
-            if key is None:
-                others.append((a, spare))
-            else:
-                groups[key][0].append(a)
-                groups[key][1].append(spare)
-            setattr(self, name, spare)
-            self._spare[name] = a
-        empty2 = np.empty((0, 1), dtype=self.dtype)
-        empty1 = np.empty(0, dtype=self.dtype)
-        emptyi = np.empty(0, dtype=np.int64)
-        g2, g1, gi = groups["f2"], groups["f1"], groups["i1"]
-        if len(order):
-            _permute_all(order, tuple(g2[0]) or (empty2,) * 0, tuple(g2[1]) or (empty2,) * 0,
-                         tuple(g1[0]) or (empty1,) * 0, tuple(g1[1]) or (empty1,) * 0,
-                         tuple(gi[0]) or (emptyi,) * 0, tuple(gi[1]) or (emptyi,) * 0)
-        for a, spare in others:
-            permute(a, order, spare)
+            classes.setdefault((a.shape, a.dtype.str), []).append(name)
+        spares = {}
+        for key, names in classes.items():
+            free = self._spare.get(key)
+            if free is None:
+                free = np.empty(key[0], dtype=np.dtype(key[1]))
+            if len(order):
+                for name in names:
+                    a = getattr(self, name)
+                    permute(a, order, free)
+                    setattr(self, name, free)
+                    free = a
+            spares[key] = free
+        self._spare = spares
 
     def restore(self, arrays: dict, n: int):
         """Replace the carried arrays by ``arrays`` (a checkpoint's), for ``n`` particles."""
