@@ -38,6 +38,7 @@ RUNS = {
     "rollingtank_hanging": {"dp": 0.004, "tmax": 0.01, "substeps": 0},
     "cantilever3d": {"tmax": 0.005},
     "csm3_3d": {"tmax": 0.005},
+    "dambreak_fsi3d": {"dp": 0.006, "tmax": 0.0006},
 }
 
 #: cases that ``sphflex run`` refuses, with a piece of the message it gives
