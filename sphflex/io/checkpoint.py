@@ -46,7 +46,7 @@ def case_fingerprint(case) -> str:
     h = hashlib.sha256(json.dumps(d, sort_keys=True, default=str).encode())
     ps = case.particles
     for a in (ps.pos, ps.mass, ps.mk, ps.type):
-        h.update(np.ascontiguousarray(a).tobytes())
+        h.update(memoryview(np.ascontiguousarray(a)))      # the bytes, without a copy
     return h.hexdigest()
 
 

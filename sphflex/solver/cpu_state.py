@@ -130,15 +130,23 @@ def snapshot_arrays(case, fluid, bound, bodies, coupled):
     """Every particle in case order from host groups and bodies (the snapshot of both backends)."""
     f, b = fluid, bound
     own = [] if coupled else bodies      # bodies not already among the boundary rows
-    ids = np.concatenate([b.id, f.id] + [bd.idx[:bd.ns] for bd in own])
-    order = np.argsort(ids, kind="stable")
+    parts = [(b.id, b.pos, b.vel, b.rho), (f.id, f.pos, f.vel, f.rho)] + [
+        (bd.idx[:bd.ns], bd.pos[:bd.ns], bd.vel[:bd.ns], None) for bd in own]
+    idx = np.sort(np.concatenate([p[0] for p in parts]))     # each particle once: case order
     ps = case.particles
     c = case.constants
-    pos = np.concatenate([b.pos, f.pos] + [bd.pos[:bd.ns] for bd in own]).astype(np.float64)[order]
-    vel = np.concatenate([b.vel, f.vel] + [bd.vel[:bd.ns] for bd in own]).astype(np.float64)[order]
-    rho = np.concatenate([b.rho, f.rho] + [np.full(bd.ns, c.rhop0) for bd in own]).astype(np.float64)[order]
+    # each group scattered straight into its rows: no concatenated, converted and gathered copies
+    # (about 100 B per particle less at the peak of a snapshot)
+    n = len(idx)
+    pos = np.empty((n, 3))
+    vel = np.empty((n, 3))
+    rho = np.empty(n)
+    for ids_, p_, v_, r_ in parts:
+        rows = np.searchsorted(idx, ids_)
+        pos[rows] = p_
+        vel[rows] = v_
+        rho[rows] = c.rhop0 if r_ is None else r_
     press = c.b * ((rho / c.rhop0) ** c.gamma - 1.0)
-    idx = ids[order]
     out = {"pos": pos, "vel": vel, "rho": rho, "press": press, "mass": ps.mass[idx],
            "mk": ps.mk[idx], "type": ps.type[idx], "id": idx.astype(np.int64)}
     if bodies:

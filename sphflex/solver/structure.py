@@ -30,6 +30,10 @@ from .physics.kernels import WENDLAND, kernel_constants
 from .physics.tlsph import lame
 
 
+#: pairs per block in the reference-configuration set-up (bounds its temporaries)
+_PAIR_BLOCK = 1 << 16
+
+
 def second_order_weights(ii, Xij, w, L, gradw, n, dim, dp, vol=None, max_cond=1e10):
     """Gradient weights exact for quadratic fields: moving least squares with a quadratic Taylor
     basis, weighted with the kernel.
@@ -56,17 +60,25 @@ def second_order_weights(ii, Xij, w, L, gradw, n, dim, dp, vol=None, max_cond=1e
     M = np.zeros((n, m, m))
     if vol is None:
         vol = dp ** dim
-    np.add.at(M, ii, (vol * w)[:, None, None] * q[:, :, None] * q[:, None, :])
+    vw = np.broadcast_to(vol * w, w.shape)
+    # in blocks of pairs: a (pairs, m, m) temporary would be 648 B per pair in 3-D (900 MiB for
+    # the 2.5 M-particle FSI dam break's plate); the sums are the same, in the same order
+    for a in range(0, len(ii), _PAIR_BLOCK):
+        k = slice(a, a + _PAIR_BLOCK)
+        np.add.at(M, ii[k], vw[k][:, None, None] * q[k][:, :, None] * q[k][:, None, :])
     count = np.bincount(ii, minlength=n)
     with np.errstate(all="ignore"):
         cond = np.linalg.cond(M)
     ok = (count > m) & np.isfinite(cond) & (cond < max_cond)
     Mi = np.zeros_like(M)
     Mi[ok] = np.linalg.inv(M[ok])
-    coef = np.einsum("kab,kb->ka", Mi[ii], q)        # M_i^-1 q_j
+    rows = Mi[:, :len(grad_rows), :]                  # the gradient rows of M_i^-1
     g = np.zeros((len(ii), 3))
-    for r, c in zip(grad_rows, comps):
-        g[:, c] = w * coef[:, r] / dp
+    for a in range(0, len(ii), _PAIR_BLOCK):
+        k = slice(a, a + _PAIR_BLOCK)
+        coef = np.einsum("kab,kb->ka", rows[ii[k]], q[k])        # (M_i^-1 q_j) for the gradient rows
+        for r, c in zip(range(len(grad_rows)), comps):
+            g[k, c] = w[k] * coef[:, r] / dp
     first = ~ok
     if first.any():
         sel = first[ii]
@@ -171,9 +183,9 @@ class Body:
             self.first_order = np.ones(self.nb, dtype=bool)
         # per pair: the gradient weight g_ij (F_i = sum_j V_j (x_j - x_i) (x) g_ij) and the
         # reverse pair's -g_ji, which the momentum sum needs
-        pos_of = {(a, b): k for k, (a, b) in enumerate(zip(ii.tolist(), jj.tolist()))}
-        rev = np.fromiter((pos_of[(b, a)] for a, b in zip(ii.tolist(), jj.tolist())), dtype=np.int64,
-                          count=len(ii))
+        # the pairs are sorted by (i, j): the reverse pair (j, i) is found by bisection on i nb + j
+        key = ii.astype(np.int64) * self.nb + jj
+        rev = np.searchsorted(key, jj.astype(np.int64) * self.nb + ii)
         self.g = g
         self.gr = -g[rev]
         self.w0 = w0
