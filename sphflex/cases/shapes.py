@@ -484,6 +484,8 @@ def _axis_frame(p1, p2):
     p2 = np.asarray(p2, float)
     ax = p2 - p1
     length = float(np.linalg.norm(ax))
+    if not math.isfinite(length):
+        raise ValueError(f"the cylinder axis is not finite (points {p1.tolist()}, {p2.tolist()})")
     if length == 0:
         raise ValueError("the two points of the cylinder axis coincide")
     return p1, ax / length, length
@@ -507,6 +509,8 @@ def cylinder_free(lat: Lattice, p1, p2, radius: float):
     """
     o, u, length = _axis_frame(p1, p2)
     dp = lat.dp
+    if not math.isfinite(radius):
+        raise ValueError(f"the cylinder radius is not finite ({radius})")
     # where the rings start (e2): (-uz, 0, ux) when ux != 0, else (0, -uz, uy) when uy != 0,
     # else (uz, 0, 0); measured on 30 axis directions (exploration cases, docs/gencase-probes.md)
     if u[0] != 0:
