@@ -193,7 +193,8 @@ def run(case, out, tmax, tout, threads, backend, precision, dp, variables, overw
         try:
             run_case(c, out, tmax=tmax, tout=tout, threads=threads, precision=precision, backend=backend,
                      overwrite=overwrite, vtk=not no_vtk, echo=_PipeEcho(), progress=progress, substeps=substeps,
-                     resume=resume, vtk_every=vtk_every, vtk_only=vtk_only, compress=compress)
+                     resume=resume, vtk_every=vtk_every, vtk_only=vtk_only, compress=compress,
+                     release_particles=True)
         except RunUnstable:
             if plot_records:     # the records up to the instability are what a user looks at first
                 _plot_after_run(out)

@@ -84,8 +84,13 @@ PART_HEADER = (f"{'Part':>5} {'Time [s]':>11} {'Steps':>9} {'Particles':>10} {'E
 
 def run(case, out_dir, tmax=None, tout=None, threads=None, precision="float64", backend="cpu",
         overwrite=False, vtk=True, hdf5=True, echo=print, progress=None, substeps=None, resume=False,
-        vtk_every=1, vtk_only=None, compress="none"):
+        vtk_every=1, vtk_only=None, compress="none", release_particles=False):
     """Run a case and write its run directory. Returns the run summary (also in run.json).
+
+    ``release_particles``: once the simulation is built, drop the case's generated positions,
+    velocities and densities (``case.particles.pos``, ``vel``, ``rho`` become None; the run
+    needs only their masses, mk and types after that): 56 B per particle less for the whole run.
+    For callers that do not use the case afterwards (``sphflex run``).
 
     ``resume`` continues the run in ``out_dir`` from its checkpoint (``restart.h5``, written
     after every output) up to ``tmax``: the same steps as an uninterrupted run, appended to
@@ -180,6 +185,9 @@ def run(case, out_dir, tmax=None, tout=None, threads=None, precision="float64", 
     echo(f"{case.name}: {case.np} particles, {be.name} backend, {sim.threads} thread(s), {sim.precision}")
     echo("Scene plan:\n" + sim.scene.plan())
     echo(PART_HEADER)
+    if release_particles:
+        ps = case.particles
+        ps.pos = ps.vel = ps.rho = None
     part = part0 if resume else 0
     t_leg = sim.time        # 0, or where a resumed run starts
     info["t_leg_start"] = t_leg
