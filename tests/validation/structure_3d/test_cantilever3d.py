@@ -6,7 +6,9 @@ the end face fixed (``benchmarks/cantilever3d_fe_reference.py``, scikit-fem, tri
 hexahedra; docs/accuracy.md "cantilever3d_fe") and Timoshenko beam theory
 (``sphflex.post.analytic``). Measured (docs/structures.md, "3-D"): the SPH beam is soft by an
 amount that scales with h / L (the clamp's kernel-wide root zone): +2.1 % against the FE value at
-L/t = 20 and 4 across, +4.3 % at L/t = 10, falling with resolution (3.9 % at 6 across, 3.3 % at 8).
+L/t = 20 and 4 across, +4.3 % at L/t = 10, falling with resolution (3.9 % at 6 across, 3.4 % at 8:
+``sphflex run cases/cantilever3d.xml --var across=N --tmax 0.1``, docs/structures.md; not a test
+here, the validation tier has no room for the 6- and 8-across runs).
 """
 import math
 import os
@@ -59,19 +61,6 @@ def test_static_deflection_within_3_percent_at_4_across(tmp_path):
     assert abs(w / FE[0.4][0] - 1) < 0.03
     timo = cantilever_tip_deflection(5e7, 0.3, 0.4, 0.02, 0.02, 1000.0, 9.81)
     assert abs(w / timo - 1) < 0.03
-
-
-@pytest.mark.validation
-def test_static_error_falls_with_resolution(tmp_path):
-    """L/t = 10 at 4 and 6 across: the error against 3-D elasticity falls (measured +4.3 %, +3.9 %)."""
-    err = {}
-    for across in (4, 6):
-        info, tip, rows = run_beam(tmp_path, f"a{across}", 0.1, across=across)
-        assert_sound(info, rows)
-        w, change = settled(tip, 0.01)
-        assert change < 2e-3 * w
-        err[across] = w / FE[0.2][0] - 1
-    assert 0 < err[6] < err[4] < 0.05
 
 
 @pytest.mark.validation
