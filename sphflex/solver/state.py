@@ -48,8 +48,9 @@ class Group:
         Arrays of the same shape and dtype share one spare buffer: the first is gathered into
         the spare, the next into the buffer the first left, and so on, so a sort holds one extra
         array per shape (e.g. one ``(n, 3)`` for positions, velocities and their start-of-step
-        copies) instead of a spare for every array: about 80 B per particle less in a 3-D
-        float64 fluid with the Symplectic scheme."""
+        copies) instead of a spare for every array (by count: 80 B per particle less in a 3-D
+        float64 fluid with the Symplectic scheme). One parallel gather per array: arrays of a
+        class must be gathered one after the other."""
         classes = {}
         for name in self._names:
             a = getattr(self, name)
