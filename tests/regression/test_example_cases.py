@@ -51,7 +51,4 @@ def test_gencase_example(tmp_path, name):
     path = os.path.join(CASES, f"{name}.xml")
     if not os.path.exists(path):
         pytest.skip("not shipped")
-    res = CliRunner().invoke(main, ["gencase", path, str(tmp_path), "--no-vtk"])
-    assert res.exit_code == 0, res.output
-    with h5py.File(tmp_path / f"{name}.h5") as f:
-        assert len(f["particles"]["mk"]) == EXPECTED[name]
+    assert _gencase_count(tmp_path, name) == EXPECTED[name]

@@ -31,7 +31,7 @@ def first_trough(tmp_path, name, text):
     p = np.genfromtxt(out / "probes" / "A.csv", delimiter=";", names=True)
     k = int(np.argmin(p["uz_0_m"]))
     assert 0 < k < len(p) - 1, "no trough inside the run"
-    rows = np.genfromtxt(out / f"structure_mk12.csv", delimiter=";", names=True)
+    rows = np.genfromtxt(out / "structure_mk12.csv", delimiter=";", names=True)
     return -p["uz_0_m"][k], p["time_s"][k], rows
 
 
