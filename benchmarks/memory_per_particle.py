@@ -31,13 +31,13 @@ CASES = {
 }
 
 
-def child_peak(case, dp, tmax, precision, threads):
+def child_peak(case, dp, tmax, precision, threads, vtk=False):
     """Peak RSS [MiB] of one ``sphflex run`` child (its own ``ru_maxrss``), its particle count, steps
     and the wall time of its step loop [s]."""
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "run")
         args = ["run", case, "--out", out, "--tmax", repr(tmax), "--tout", repr(tmax), "--precision", precision,
-                "--threads", str(threads), "--no-vtk", "--compress", "none"]
+                "--threads", str(threads), "--compress", "none"] + ([] if vtk else ["--no-vtk"])
         if dp is not None:
             args += ["--dp", repr(dp)]
         code = ("import resource, sys\nfrom sphflex.cli import main\nsys.argv = ['sphflex'] + sys.argv[1:]\n"
@@ -64,6 +64,9 @@ def main(argv=None):
     ap.add_argument("--only", choices=sorted(CASES))
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--no-write", action="store_true")
+    ap.add_argument("--vtk", action="store_true", help="write VTK files too (as a default sphflex run does)")
+    ap.add_argument("--precision", choices=["float64", "float32"], action="append",
+                    help="only this precision (repeat for both; default both)")
     args = ap.parse_args(argv)
     rows = []
     for name, (case, dp, coarse, tmax) in CASES.items():
@@ -72,10 +75,10 @@ def main(argv=None):
         if not os.path.exists(case):
             print(f"{name}: {case} not found, skipped")
             continue
-        for precision in ("float64", "float32"):
-            child_peak(case, coarse, tmax, precision, args.threads)     # fills numba's cache: no compiling below
-            bare, nb, _, _ = child_peak(case, coarse, tmax, precision, args.threads)
-            peak, n, steps, loop = child_peak(case, dp, tmax, precision, args.threads)
+        for precision in args.precision or ("float64", "float32"):
+            child_peak(case, coarse, tmax, precision, args.threads, args.vtk)   # fills numba's cache: no compiling below
+            bare, nb, _, _ = child_peak(case, coarse, tmax, precision, args.threads, args.vtk)
+            peak, n, steps, loop = child_peak(case, dp, tmax, precision, args.threads, args.vtk)
             per = (peak - bare) * 2 ** 20 / (n - nb)
             rows.append((name, precision, n, steps, loop, bare, peak, per))
             print(f"{name} {precision}: {n:,} particles, {steps} steps in {loop:.1f} s, bare {bare:.0f} MiB, "

@@ -59,11 +59,12 @@ def write_particles(path, case, arrays: dict, attrs: dict | None = None, include
             for k, v in (attrs or {}).items():
                 f.attrs[k] = v
             g = f.create_group("particles")
+            # one field at a time: ``arrays`` may build each as it is read (a solver snapshot)
             for name in CORE:
                 dataset(g, name, np.asarray(arrays[name], dtype=DTYPES[name]))
-            for name, v in arrays.items():
+            for name in arrays:
                 if name not in CORE:
-                    dataset(g, name, np.asarray(v))
+                    dataset(g, name, np.asarray(arrays[name]))
             if include_case:
                 cg = f.create_group("case")
                 cg.create_dataset("xml", data=case.xml or "")

@@ -150,11 +150,12 @@ class RunWriter:
         if self.vtk and (suffix or k % self.vtk_every == 0):
             sel = self.vtk_select(arrays) if self.vtk_select is not None else slice(None)
             fields = {n: arrays[n][sel] for n in ("vel", "rho", "press", "mass", "mk", "type", "id") if n in arrays}
-            for n, v in arrays.items():
+            for n in arrays:        # keys: a snapshot builds a field each time it is read
                 if n not in fields and n != "pos":
-                    fields[n] = v[sel]
+                    fields[n] = arrays[n][sel]
             path = os.path.join(self.dir, "vtk", name + ".vtp")
             write_vtp(path, arrays["pos"][sel], fields, compress=self.compress)
+            del fields      # the HDF5 file below takes one field at a time
             files.append(path)
             if not suffix:
                 self.pvd.append((time, name + ".vtp"))

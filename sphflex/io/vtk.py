@@ -25,24 +25,26 @@ def write_vtp(path: str, pos, fields: dict, compress="none"):
     from vtkmodules.vtkCommonDataModel import vtkCellArray, vtkPolyData
     from vtkmodules.vtkIOXML import vtkXMLPolyDataWriter
 
+    # the VTK arrays point at the numpy arrays (deep=False: VTK keeps a reference to each), so
+    # the file's fields are held once, not twice, while it is written
     pos = np.ascontiguousarray(pos, dtype=np.float64)
     n = len(pos)
     poly = vtkPolyData()
     pts = vtkPoints()
-    pts.SetData(numpy_to_vtk(pos, deep=True))
+    pts.SetData(numpy_to_vtk(pos, deep=False))
     poly.SetPoints(pts)
     # one vertex cell per point so that ParaView draws them without a filter
     conn = np.arange(n, dtype=np.int64)
     offs = np.arange(n + 1, dtype=np.int64)
     verts = vtkCellArray()
-    verts.SetData(numpy_to_vtk(offs, deep=True), numpy_to_vtk(conn, deep=True))
+    verts.SetData(numpy_to_vtk(offs, deep=False), numpy_to_vtk(conn, deep=False))
     poly.SetVerts(verts)
     pd = poly.GetPointData()
     for name, arr in fields.items():
         a = np.ascontiguousarray(arr)
         if a.dtype == np.int8:
             a = a.astype(np.int32)
-        v = numpy_to_vtk(a, deep=True)
+        v = numpy_to_vtk(a, deep=False)
         v.SetName(name)
         pd.AddArray(v)
     with atomic_path(path) as tmp:

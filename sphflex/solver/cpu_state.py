@@ -6,6 +6,7 @@ Every operation is a handful of compiled calls; no Python code touches individua
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 
 import numba
 import numpy as np
@@ -126,45 +127,85 @@ def body_rows(body, gravity, time, nstep, dp):
             "min_distance_dp": float(d.min() / dp) if len(d) else float("nan")}
 
 
+class Snapshot(Mapping):
+    """Every particle in case order from host groups and bodies (the snapshot of both backends).
+
+    A read-only mapping of field name to array: ``pos``, ``vel``, ``rho``, ``press``, ``mass``,
+    ``mk``, ``type``, ``id`` and, with flexible bodies, ``disp``, ``detF``, ``vonmises``,
+    ``hgerror`` and ``strain_energy``. Each field is built when it is read and not kept, so a
+    writer that takes one field at a time holds one field beside the state, not all of them
+    (measured, docs/performance.md "Memory per particle in 3-D": the 2.5 M-particle 3-D FSI dam
+    break's peak fell from the output to the stepping state). It reads the state as it is when
+    the field is read: read it before the next step (``valid``, set by the driver, checks that),
+    or take ``dict(snapshot)`` for a copy that stays.
+    """
+
+    CORE = ("pos", "vel", "rho", "press", "mass", "mk", "type", "id")
+    BODY = ("disp", "detF", "vonmises", "hgerror", "strain_energy")
+
+    def __init__(self, case, fluid, bound, bodies, coupled):
+        self.case = case
+        self.bodies = list(bodies)
+        own = [] if coupled else self.bodies      # bodies not already among the boundary rows
+        self._parts = [(bound.id, bound.pos, bound.vel, bound.rho), (fluid.id, fluid.pos, fluid.vel, fluid.rho)] + [
+            (bd.idx[:bd.ns], bd.pos[:bd.ns], bd.vel[:bd.ns], None) for bd in own]
+        ids = [p[0] for p in self._parts]
+        self.id = np.sort(np.concatenate(ids)).astype(np.int64, copy=False)   # each particle once: case order
+        n = len(self.id)
+        rtype = np.int32 if n < 2 ** 31 else np.int64
+        # the row of each group's particles in case order (4 B per particle, kept for all fields)
+        self._rows = [np.searchsorted(self.id, i).astype(rtype) for i in ids]
+        self._body_rows = [np.searchsorted(self.id, bd.idx[:bd.ns]) for bd in self.bodies]
+        self._body_fields = None
+        self.valid = lambda: True
+
+    def __len__(self):
+        return len(self.CORE) + (len(self.BODY) if self.bodies else 0)
+
+    def __iter__(self):
+        yield from self.CORE
+        if self.bodies:
+            yield from self.BODY
+
+    def __getitem__(self, name):
+        if name not in self.CORE and not (self.bodies and name in self.BODY):
+            raise KeyError(name)
+        if not self.valid():
+            raise RuntimeError("this snapshot was taken before the last step: take a new one")
+        ps, c, n = self.case.particles, self.case.constants, len(self.id)
+        if name == "id":
+            return self.id
+        if name in ("pos", "vel"):
+            out = np.empty((n, 3))
+            for rows, part in zip(self._rows, self._parts):
+                out[rows] = part[1 if name == "pos" else 2]
+            return out
+        if name in ("rho", "press"):
+            out = np.empty(n)
+            for rows, part in zip(self._rows, self._parts):
+                out[rows] = c.rhop0 if part[3] is None else part[3]
+            if name == "press":
+                out = c.b * ((out / c.rhop0) ** c.gamma - 1.0)
+            return out
+        if name in ("mk", "type"):
+            return getattr(ps, name)[self.id]
+        if name == "mass":
+            out = ps.mass[self.id]
+            for rows, bd in zip(self._body_rows, self.bodies):
+                out[rows] = bd.mass
+            return out
+        # a structure field: the bodies' own values (structure particles only) in their rows
+        if self._body_fields is None:
+            self._body_fields = [dict(bd.fields(), strain_energy=bd.sed[:bd.ns]) for bd in self.bodies]
+        out = np.zeros((n, 3)) if name == "disp" else (np.ones(n) if name == "detF" else np.zeros(n))
+        for rows, fl in zip(self._body_rows, self._body_fields):
+            out[rows] = fl[name]
+        return out
+
+
 def snapshot_arrays(case, fluid, bound, bodies, coupled):
-    """Every particle in case order from host groups and bodies (the snapshot of both backends)."""
-    f, b = fluid, bound
-    own = [] if coupled else bodies      # bodies not already among the boundary rows
-    parts = [(b.id, b.pos, b.vel, b.rho), (f.id, f.pos, f.vel, f.rho)] + [
-        (bd.idx[:bd.ns], bd.pos[:bd.ns], bd.vel[:bd.ns], None) for bd in own]
-    idx = np.sort(np.concatenate([p[0] for p in parts]))     # each particle once: case order
-    ps = case.particles
-    c = case.constants
-    # each group scattered straight into its rows: no concatenated, converted and gathered copies
-    # (measured: the snapshot's peak 93 MiB lower for the 2.5 M-particle 3-D FSI dam break)
-    n = len(idx)
-    pos = np.empty((n, 3))
-    vel = np.empty((n, 3))
-    rho = np.empty(n)
-    for ids_, p_, v_, r_ in parts:
-        rows = np.searchsorted(idx, ids_)
-        pos[rows] = p_
-        vel[rows] = v_
-        rho[rows] = c.rhop0 if r_ is None else r_
-    press = c.b * ((rho / c.rhop0) ** c.gamma - 1.0)
-    out = {"pos": pos, "vel": vel, "rho": rho, "press": press, "mass": ps.mass[idx],
-           "mk": ps.mk[idx], "type": ps.type[idx], "id": idx.astype(np.int64)}
-    if bodies:
-        n = len(idx)
-        where = np.searchsorted(idx, np.concatenate([bd.idx[:bd.ns] for bd in bodies]))
-        extra = {"disp": np.zeros((n, 3)), "detF": np.ones(n), "vonmises": np.zeros(n), "hgerror": np.zeros(n),
-                 "strain_energy": np.zeros(n)}
-        k = 0
-        for bd in bodies:
-            fl_ = bd.fields()
-            sel = where[k:k + bd.ns]
-            for name in ("disp", "detF", "vonmises", "hgerror"):
-                extra[name][sel] = fl_[name]
-            extra["strain_energy"][sel] = bd.sed[:bd.ns]
-            out["mass"][sel] = bd.mass
-            k += bd.ns
-        out.update(extra)
-    return out
+    """The :class:`Snapshot` of host groups and bodies."""
+    return Snapshot(case, fluid, bound, bodies, coupled)
 
 
 def positions_in(ids, bodies, groups):

@@ -277,8 +277,13 @@ class Driver:
 
     def snapshot(self):
         """Current particles in their original order (excluded fluid particles omitted), with
-        the structure fields (displacement, det F, von Mises stress, hourglass error)."""
-        return self.backend.snapshot(self.time)
+        the structure fields (displacement, det F, von Mises stress, hourglass error): a mapping
+        whose fields are built as they are read, valid until the next step (``dict()`` of it
+        keeps a copy)."""
+        snap = self.backend.snapshot(self.time)
+        step, t = self.nstep, self.time
+        snap.valid = lambda: self.nstep == step and self.time == t
+        return snap
 
     def positions_of(self, ids):
         """Current positions of particles given by their case index."""

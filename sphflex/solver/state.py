@@ -49,15 +49,24 @@ class Group:
         the spare, the next into the buffer the first left, and so on, so a sort holds one extra
         array per shape (e.g. one ``(n, 3)`` for positions, velocities and their start-of-step
         copies) instead of a spare for every array (by count: 80 B per particle less in a 3-D
-        float64 fluid with the Symplectic scheme). One parallel gather per array: arrays of a
-        class must be gathered one after the other."""
+        float64 fluid with the Symplectic scheme). Where a scratch array has the class's shape
+        and dtype (accelerations for positions, pressures for densities), its buffer is the
+        spare and it takes the one left at the end: its values are recomputed before they are
+        read anyway, so that class holds no spare at all (measured, docs/performance.md "Memory
+        per particle in 3-D"). One parallel gather per array: arrays of a class must be gathered
+        one after the other."""
         classes = {}
         for name in self._names:
             a = getattr(self, name)
             classes.setdefault((a.shape, a.dtype.str), []).append(name)
+        lenders = {}
+        for name in sorted(self._scratch):
+            a = getattr(self, name)
+            lenders.setdefault((a.shape, a.dtype.str), name)
         spares = {}
         for key, names in classes.items():
-            free = self._spare.get(key)
+            lender = lenders.get(key)
+            free = getattr(self, lender) if lender is not None else self._spare.get(key)
             if free is None:
                 free = np.empty(key[0], dtype=np.dtype(key[1]))
             if len(order):
@@ -66,7 +75,10 @@ class Group:
                     permute(a, order, free)
                     setattr(self, name, free)
                     free = a
-            spares[key] = free
+            if lender is not None:
+                setattr(self, lender, free)
+            else:
+                spares[key] = free
         self._spare = spares
 
     def restore(self, arrays: dict, n: int):
