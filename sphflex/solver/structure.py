@@ -163,14 +163,27 @@ class Body:
         A = np.zeros((self.nb, 3, 3))
         np.add.at(A, ii, self.V0[jj][:, None, None] * (-dX)[:, :, None] * gradw[:, None, :])
         L = np.zeros_like(A)
+        axes = [0, 2] if c.dim == 2 else [0, 1, 2]
+        sub = A[:, axes][:, :, axes]
+        # a particle whose reference neighbours do not span the space (a body one particle thin
+        # for this dp and kernel) has no correction matrix: refuse the case, naming the particle
+        sv = np.linalg.svd(sub, compute_uv=False)
+        bad = np.nonzero(~(sv[:, -1] > 1e-10 * np.maximum(sv[:, 0], 1e-300)))[0]
+        if len(bad):
+            k = int(bad[0])
+            raise CaseError(
+                f"the flexible structure mk {self.mk} is too thin for dp = {c.dp:g}: {len(bad)} of its particles "
+                f"(the first at {tuple(round(float(v), 6) for v in X[k])}) have reference neighbours that do "
+                f"not span {c.dim}-D space, so the kernel-gradient correction has no inverse; use a smaller dp "
+                "(at least two particles through the thickness)",
+                Where(file=case.source, line=flex.line, element="flexstrucbody"))
         for k in range(self.nb):
             if c.dim == 2:
-                sub = A[k][np.ix_([0, 2], [0, 2])]
-                inv = np.linalg.inv(sub).T
+                inv = np.linalg.inv(sub[k]).T
                 L[k][np.ix_([0, 2], [0, 2])] = inv
                 L[k][1, 1] = 1.0
             else:
-                L[k] = np.linalg.inv(A[k]).T
+                L[k] = np.linalg.inv(sub[k]).T
         # unsigned: numba then skips its negative-index handling in the pair loops
         self.nstart = np.searchsorted(ii, np.arange(self.nb + 1)).astype(np.uint64)
         self.nidx = jj.astype(np.uint64)

@@ -193,3 +193,13 @@ def test_no_temporary_files_left(tiny_run):
     out, _ = tiny_run
     for folder, _, names in os.walk(out):
         assert not [n for n in names if n.endswith(".tmp")], folder
+
+
+def test_structure_too_thin_for_its_dp_is_refused_with_its_line(tmp_path):
+    """One particle through the thickness: the kernel-gradient correction has no inverse. The
+    run says which body, where and what to do instead of a linear-algebra traceback."""
+    res = sphflex("run", os.path.join(CASES, "cantilever3d.xml"), "--var", "across=1", "--tmax", "0.001",
+                  "--out", tmp_path / "run", "--no-vtk")
+    line = one_line_error(res)
+    assert "cantilever3d.xml:" in line and "<flexstrucbody>" in line
+    assert "too thin for dp = 0.02" in line and "use a smaller dp" in line
