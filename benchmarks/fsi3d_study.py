@@ -70,7 +70,9 @@ def features(series):
 
 
 def run_info(run_dir):
-    info = json.load(open(os.path.join(run_dir, "run.json")))
+    """run.json (written when the run ends; a run still going has none) and the last row of summary.csv."""
+    path = os.path.join(run_dir, "run.json")
+    info = json.load(open(path)) if os.path.exists(path) else {"status": "still running"}
     with open(os.path.join(run_dir, "summary.csv")) as fh:
         rows = [r.strip().split(";") for r in fh if r.strip()]
     head = rows[0]
@@ -89,14 +91,14 @@ def plot(s3, s2, path, label3):
     ax.plot(s3["time"], np.asarray(s3["uz"]) * 1e3, "C0:", label="3-D uz")
     ax.plot(s2["time"], np.asarray(s2["ux"]) * 1e3, "C1-", label="2-D ux (cases/dambreak_fsi2d.xml)")
     ax.plot(s2["time"], np.asarray(s2["uz"]) * 1e3, "C1:", label="2-D uz")
-    ax.axvspan(0.25, 0.35, ymin=0, ymax=1, color="0.85", zorder=0)
-    ax.annotate("Liao et al. 2015: peak of order\n30-40 mm near 0.3 s (no digitised record;\n"
-                "their plate: 0.004 m, E 3.5e6 Pa)", xy=(0.3, 35), xytext=(0.45, 55), fontsize=7,
-                arrowprops={"arrowstyle": "->", "color": "0.4"})
+    # Liao et al. 2015 as REFERENCE_DATA.md 6.1 states it: a peak of order 30-40 mm about 0.3 s
+    # after release, no public digitised record; their plate is 0.004 m thick, E 3.5e6 Pa
+    ax.errorbar([0.3], [35.0], yerr=[5.0], fmt="ks", ms=4, capsize=3,
+                label="Liao et al. 2015, order of magnitude (no digitised record)")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("plate tip displacement [mm]")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="lower left")
+    ax.legend(fontsize=7, loc="lower left", ncol=2)
     fig.tight_layout()
     os.makedirs(os.path.dirname(path), exist_ok=True)
     tmp = path + ".tmp.png"
@@ -117,7 +119,6 @@ def main(argv=None):
     walls = through_walls(args.run3d)
     f3, f2 = features(r3["series"]), features(r2["series"])
     (i3, l3), (i2, l2) = run_info(args.run3d), run_info(args.run2d)
-    dp3 = float(json.load(open(os.path.join(args.run3d, "run.json"))).get("dp", 0) or 0)
     with h5py.File(os.path.join(args.run3d, "hdf5", "Part_0000.h5"), "r") as h:
         dp3 = float(h.attrs["dp"])
         n3 = len(h["particles"]["id"])
@@ -137,7 +138,8 @@ def main(argv=None):
               f"| min det F of the plate | {r3['min_detF']:.3f} | {r2['min_detF']:.3f} |",
               f"| fluid inside the plate (most over the snapshots) | {r3['max_inside']} | {r2['max_inside']} |",
               f"| fluid through a tank wall (most over the snapshots) | {walls} | - |",
-              f"| fluid excluded (left the domain; out of density range) | {i3.get('excluded')} | {i2.get('excluded')} |",
+              f"| fluid excluded (left the domain; out of density range) | {l3['excluded_pos']}; {l3['excluded_rho']} | "
+              f"{l2['excluded_pos']}; {l2['excluded_rho']} |",
               f"| status | {i3.get('status')} | {i2.get('status')} |"]
     text = "\n".join(table)
     print(text)
