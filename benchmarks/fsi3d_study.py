@@ -86,7 +86,7 @@ def plot(s3, s2, path, label3):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7, 3.8))
+    fig, ax = plt.subplots(figsize=(7, 4.4))
     ax.plot(s3["time"], np.asarray(s3["ux"]) * 1e3, "C0-", label=f"3-D ux ({label3})")
     ax.plot(s3["time"], np.asarray(s3["uz"]) * 1e3, "C0:", label="3-D uz")
     ax.plot(s2["time"], np.asarray(s2["ux"]) * 1e3, "C1-", label="2-D ux (cases/dambreak_fsi2d.xml)")
@@ -98,7 +98,7 @@ def plot(s3, s2, path, label3):
     ax.set_xlabel("t [s]")
     ax.set_ylabel("plate tip displacement [mm]")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="lower left", ncol=2)
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=3, frameon=False)
     fig.tight_layout()
     os.makedirs(os.path.dirname(path), exist_ok=True)
     tmp = path + ".tmp.png"
@@ -123,6 +123,9 @@ def main(argv=None):
         dp3 = float(h.attrs["dp"])
         n3 = len(h["particles"]["id"])
         nplate = int((h["particles"]["mk"][...] == MK).sum())
+    with h5py.File(os.path.join(args.run2d, "hdf5", "Part_0000.h5"), "r") as h:
+        n2 = len(h["particles"]["id"])
+        nplate2 = int((h["particles"]["mk"][...] == MK).sum())
     fig = os.path.join(ROOT, "docs", "figures", "dambreak_fsi3d_tip.png")
     plot(r3["series"], r2["series"], fig, f"dp {dp3:g}")
     rows = [("tip ux first above 1 mm [s]", "arrival_s", "{:.3f}"), ("largest downstream ux [mm]", "max_ux_mm", "{:.1f}"),
@@ -133,7 +136,7 @@ def main(argv=None):
              "|---|---|---|"]
     for label, key, fmt in rows:
         table.append(f"| {label} | {fmt.format(f3[key])} | {fmt.format(f2[key])} |")
-    table += [f"| particles (plate) | {n3:,d} ({nplate}) | {int(l2['particles']):,d} |",
+    table += [f"| particles at the start (of them in the plate) | {n3:,d} ({nplate}) | {n2:,d} ({nplate2}) |",
               f"| steps | {int(l3['steps']):,d} | {int(l2['steps']):,d} |",
               f"| min det F of the plate | {r3['min_detF']:.3f} | {r2['min_detF']:.3f} |",
               f"| fluid inside the plate (most over the snapshots) | {r3['max_inside']} | {r2['max_inside']} |",
