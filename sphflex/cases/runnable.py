@@ -22,8 +22,6 @@ PREFIX = "cannot run this case: "
 #: effects of :func:`~sphflex.cases.effects.scene_effects` the solver has no operator for
 UNSUPPORTED_EFFECTS = {
     "floating": "floating bodies are not supported",
-    "inout": "inlet/outlet zones are not supported yet",
-    "shifting": "particle shifting is not supported yet",
     "periodic": "periodic boundaries are not supported",
 }
 

@@ -130,6 +130,10 @@ class CUDAState(Backend):
         precision = str(precision)
         if precision not in ("float64", "float32", "mixed"):
             raise CaseError(f"precision {precision!r} is not one of float64, float32, mixed")
+        if scene.inout is not None or scene.shifting:
+            what = "inlet/outlet zones" if scene.inout is not None else "particle shifting"
+            raise CaseError(f"{what} run on the CPU backend only (the CUDA backend has no kernels for them "
+                            "yet); run without --backend cuda")
         self.case = case
         self.scene = scene
         self.precision = precision

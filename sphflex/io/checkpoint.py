@@ -36,7 +36,8 @@ FORMAT = 1
 NAME = "restart.h5"
 #: parameters a resumed run may change: how long it runs and how often it writes
 FREE_PARAMETERS = ("TimeMax", "TimeOut")
-_SIM_SCALARS = ("time", "nstep", "state_time", "dt_struct", "substep_stats", "excluded", "body_stats")
+_SIM_SCALARS = ("time", "nstep", "state_time", "dt_struct", "substep_stats", "excluded", "body_stats",
+                "inout_state", "shift_max")
 
 
 def case_fingerprint(case) -> str:

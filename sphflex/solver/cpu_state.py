@@ -158,17 +158,40 @@ class Snapshot(Mapping):
         self._body_rows = [np.searchsorted(self.id, bd.idx[:bd.ns]) for bd in self.bodies]
         self._body_fields = None
         self.valid = lambda: True
+        # inlet/outlet zones: particles made during the run (ids past the case's) and the zone field
+        self._fluid = fluid
+        self._zones = fluid.has("zone")
+        self._ncase = len(case.particles.mk)
 
     def __len__(self):
-        return len(self.CORE) + (len(self.BODY) if self.bodies else 0)
+        return len(self.CORE) + (len(self.BODY) if self.bodies else 0) + int(self._zones)
 
     def __iter__(self):
         yield from self.CORE
         if self.bodies:
             yield from self.BODY
+        if self._zones:
+            yield "zone"
+
+    def _case_field(self, arr, new_value):
+        """A per-particle field of the case (mk, type, mass); particles made by inlet zones
+        (ids past the case's) take ``new_value`` (an array over the fluid group's rows, or a
+        scalar)."""
+        ids = self.id
+        if not len(ids) or ids[-1] < self._ncase:
+            return arr[ids]
+        old = ids < self._ncase
+        out = np.empty(len(ids), dtype=arr.dtype)
+        out[old] = arr[ids[old]]
+        f = self._fluid
+        sel = f.id >= self._ncase
+        rows = self._rows[1][sel]
+        out[rows] = new_value[sel] if isinstance(new_value, np.ndarray) else new_value
+        return out
 
     def __getitem__(self, name):
-        if name not in self.CORE and not (self.bodies and name in self.BODY):
+        if name not in self.CORE and not (self.bodies and name in self.BODY) and not (
+                self._zones and name == "zone"):
             raise KeyError(name)
         if not self.valid():
             raise RuntimeError("this snapshot was taken before the last step: take a new one")
@@ -187,10 +210,16 @@ class Snapshot(Mapping):
             if name == "press":
                 out = c.b * ((out / c.rhop0) ** c.gamma - 1.0)
             return out
-        if name in ("mk", "type"):
-            return getattr(ps, name)[self.id]
+        if name == "zone":      # the inlet/outlet zone of each particle (-1: none)
+            out = np.full(n, -1, dtype=np.int32)
+            out[self._rows[1]] = self._fluid.zone
+            return out
+        if name == "mk":
+            return self._case_field(ps.mk, self._fluid.mk if self._zones else 0)
+        if name == "type":
+            return self._case_field(ps.type, TYPE_FLUID)
         if name == "mass":
-            out = ps.mass[self.id]
+            out = self._case_field(ps.mass, c.massfluid)
             for rows, bd in zip(self._body_rows, self.bodies):
                 out[rows] = bd.mass
             return out
@@ -352,6 +381,16 @@ class CPUState(GroupUpdates, Backend):
         self._bufb = np.zeros((0, 0, 0), dtype=dt)
         self.vq_scale = dt.type(1e6 * c.h / c.cs0)
         self.fcellstart = None
+        self.inout = None
+        if scene.inout is not None:
+            from .openbc import InOutRuntime
+
+            self.inout = InOutRuntime(case, scene.inout, f, self.grid, self.kc, scene, dt)
+        if scene.shifting:
+            f.add("shiftgrad", (3,), scratch=True)
+            f.add("divr", scratch=True)
+            f.add("shiftlen", scratch=True)
+            self._noz = np.zeros(0, dtype=np.int32)
 
     @property
     def motion_clamps(self):
@@ -443,6 +482,41 @@ class CPUState(GroupUpdates, Backend):
     def sps_stress(self, t):
         f = self.fluid
         ia.sps_update(f.rho, f.gradvel, self.C, f.tau)
+
+    # -- inlet/outlet zones and shifting (only a scene that asks for them calls these) ----------------
+    def inout_impose(self, t):
+        self.inout.impose(t, self.fcellstart)
+
+    def inout_zero(self, t):
+        self.inout.zero(t)
+
+    def inout_step(self, t):
+        return self.inout.step(t)
+
+    def shifting_gradient(self, t):
+        from .shifting import concentration
+
+        f, b, g, sc = self.fluid, self.bound, self.grid, self.scene
+        mode = sc.shifting
+        bound = 0 if mode == 1 or not b.n else (1 if mode == 2 else 2)
+        bmask = (b.type != 0).astype(np.int8) if bound == 1 else np.zeros(0, dtype=np.int8)
+        kc, h = self.kc, self.case.constants.h
+        concentration(sc.kernel, sc.dim, bound, f.pos, f.rho, self.fcellstart, self._focc, b.pos, b.rho,
+                      self.bcellstart, bmask, int(g.n[0]), int(g.n[1]), int(g.n[2]), g.reach, 1.0 / h, kc["bfac"],
+                      4.0 * h * h, self.case.constants.massfluid, self.case.constants.massbound, f.shiftgrad, f.divr)
+
+    def shift(self, dt):
+        """Apply the shift of the step (``dt``); returns the largest shift length."""
+        from .shifting import apply_shift
+
+        f, p = self.fluid, self.case.parameters
+        if not f.n:
+            return 0.0
+        tfs = float(p["ShiftTFS"])
+        surface = 0 if tfs <= 0 else (2 if self.scene.shifting == 4 else 1)
+        apply_shift(f.pos, f.vel, f.shiftgrad, f.divr, f.zone if f.has("zone") else self._noz,
+                    float(p["ShiftCoef"]) * self.case.constants.h * dt, tfs, surface, f.shiftlen)
+        return float(f.shiftlen.max())
 
     def clamp_motion(self, t):
         self.motion.clamp_motion(t)

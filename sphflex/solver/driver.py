@@ -22,6 +22,8 @@ BLOWUP_MACH = 10.0
 
 #: the timer each interaction operation counts towards (the rest of a step is "update")
 TIMER_OF = {"move_boundaries": "sort", "sort_fluid": "sort"}
+#: operations needed only in the last interaction of a step (the shift is applied after it)
+FINAL_ONLY = {"shifting_gradient"}
 
 
 class Driver:
@@ -83,12 +85,31 @@ class Driver:
         #: operator names of the plan that ran since the last reset (a set)
         self.executed = set()
         self.unstable = None
+        self._inter_count = 0
+        #: the largest particle shift of the run, in dp (shifting scenes)
+        self.shift_max = 0.0
+
+    # -- inlet/outlet zones: their counters and next id are checkpointed --------------------------
+    @property
+    def inout_state(self):
+        io = getattr(self.backend, "inout", None)
+        return io.state() if io is not None else {}
+
+    @inout_state.setter
+    def inout_state(self, d):
+        io = getattr(self.backend, "inout", None)
+        if io is not None and d:
+            io.load_state(d)
 
     # -- the system protocol of the integrators ---------------------------------------------------
     def interact(self):
         """One interaction: the scene's plan, operation by operation."""
         be, t = self.backend, self.state_time
+        self._inter_count += 1
+        final = self._inter_count >= self.integrator.interactions_per_step
         for name, call in self.scene.interaction:
+            if call in FINAL_ONLY and not final:
+                continue
             t0 = time.perf_counter()
             getattr(be, call)(t)
             dt = time.perf_counter() - t0
@@ -231,12 +252,21 @@ class Driver:
         t0 = time.perf_counter()
         inner = self.timers["sort"] + self.timers["forces"] + self.timers.get("structure", 0.0)
         self.state_time = self.time
+        self._inter_count = 0
         dt = self.integrator.step()
         self.executed.add("time step")
+        if self.scene.shifting:
+            t1 = time.perf_counter()
+            self.shift_max = max(self.shift_max, self.backend.shift(dt) / self.case.constants.dp)
+            self._op_time("shifting", t1)
         self.time += dt
         self.state_time = self.time
         self.nstep += 1
         self._checks()
+        if self.scene.inout is not None:
+            t1 = time.perf_counter()
+            self.backend.inout_step(self.time)
+            self._op_time("inout zones", t1)
         # "update" is the rest of the step: the sections timed inside it are not counted twice
         inner = self.timers["sort"] + self.timers["forces"] + self.timers.get("structure", 0.0) - inner
         self.timers["update"] += time.perf_counter() - t0 - inner

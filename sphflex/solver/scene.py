@@ -43,6 +43,10 @@ class Scene:
     step_algorithm: int = 1
     has_structure: bool = False
     coupled: bool = False
+    #: the case's inlet/outlet zones (:class:`sphflex.cases.inout.InOut`), or None
+    inout: object = None
+    #: particle shifting: 0 none, else DualSPHysics' Shifting mode 1-4
+    shifting: int = 0
     operators: list = field(default_factory=list)
     #: (operator name, backend operation) pairs of one interaction, in the order they run
     interaction: list = field(default_factory=list)
@@ -63,6 +67,12 @@ class Scene:
             sc.visc = VISC_CODES[eff["viscosity"]["model"]]
         if "density_diffusion" in eff:
             sc.ddt = DDT_CODES[eff["density_diffusion"]["model"]]
+        if "inout" in eff:
+            from ..cases.inout import read_inout
+
+            sc.inout = read_inout(case)
+        if "shifting" in eff:
+            sc.shifting = int(p["Shifting"])
         ops = []
         if has_fluid:
             ops.append(Operator("cell sort", "fluid particles into 2h cells every interaction", ("sort_fluid",)))
@@ -80,6 +90,25 @@ class Scene:
             if sc.visc == 2:
                 ops.append(Operator("SPS stress", "Smagorinsky sub-particle stress from the velocity gradient",
                                     ("sps_stress",)))
+            if sc.inout is not None:
+                ops.append(Operator("inout zones", f"{len(sc.inout.zones)} inlet/outlet zone(s): "
+                                    + "; ".join(z.describe() for z in sc.inout.zones)
+                                    + "; zone particles' velocity and density imposed every interaction"
+                                    + (" (ghost-node extrapolation, " + (
+                                        "first order where det >= " + f"{sc.inout.determlimit:g})"
+                                        if sc.inout.determlimit < 1e2 else "zeroth order)")
+                                       if sc.inout.extrapolates else "")
+                                    + ", particles released, removed and made once per step",
+                                    ("inout_impose", "inout_zero", "inout_step")))
+            if sc.shifting:
+                from ..cases.effects import SHIFT
+
+                sh = eff["shifting"]
+                ops.append(Operator("shifting", f"Lind et al. (2012) particle shifting, {SHIFT[sc.shifting].replace('_', ' ')}"
+                                    f", coefficient {sh['coef']:g}" + (
+                                        f", free surface where div r < {sh['tfs']:g}" if sh["tfs"] > 0 else "")
+                                    + "; concentration gradient in the last interaction of a step, applied "
+                                      "after the update", ("shifting_gradient", "shift")))
         for e in case.effects:
             if e["name"] == "flexible_structure":
                 fx = next(f for f in case.flexstrucs if f.mkbound + case.mkconfig["mkboundfirst"] == e["mk"])
@@ -116,6 +145,11 @@ class Scene:
                 inter.append(("fsi coupling", "fsi_forces"))
             if sc.visc == 2:
                 inter.append(("SPS stress", "sps_stress"))
+            if sc.inout is not None:
+                inter.insert(inter.index(("cell sort", "sort_fluid")) + 1, ("inout zones", "inout_impose"))
+                inter.insert(inter.index(("fluid forces", "fluid_forces")) + 1, ("inout zones", "inout_zero"))
+            if sc.shifting:
+                inter.append(("shifting", "shifting_gradient"))
         sc.interaction = inter
         crit = "force, CFL and viscous criteria" if has_fluid else "force and the structure's sound speed"
         if sc.has_structure and has_fluid:

@@ -29,3 +29,6 @@ fluid_force_unit = device(fluid.force_unit)
 fluid_velgrad_unit = device(fluid.velgrad_unit)
 fluid_ddt_unit = device(fluid.ddt_unit)
 fluid_reaction_unit = device(fluid.reaction_unit)
+from . import shifting  # noqa: E402
+
+shift_concentration_terms = device(shifting.concentration_terms)
