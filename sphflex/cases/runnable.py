@@ -84,6 +84,13 @@ def run_problems(case) -> list:
         elif name == "periodic":
             where = _param_where(case, next(k for k in PERIODIC_KEYS if k in case.parameters_given))
         add(f"{why} (the case asks for '{name}')", where)
+    if "inout" in eff:
+        from .inout import read_inout
+
+        try:
+            read_inout(case)
+        except CaseError as exc:
+            out.append(CaseError(PREFIX + exc.message, exc.where, exc.accepted))
     nested = [m for m in case.motion if m.parent is not None or m.ref < 0]
     if nested:
         add("hierarchical motion (<obj> groups inside <motion>) is not supported; give each <objreal> its own "
@@ -121,6 +128,18 @@ def run_notes(case) -> list:
                 if ch["tag"] == "savevtkpart" and _truthy(ch["attrs"].get("value", False)):
                     notes.append(f"line {ch['line']}: <savevtkpart>: gauges write no VTK files of their points "
                                  "(their CSV files are written)")
+    if case.special.get("inout"):
+        from .inout import read_inout
+
+        try:
+            io = read_inout(case)
+        except CaseError:
+            io = None          # reported by run_problems
+        if io is not None:
+            notes += io.notes
+            if io.extrapolatemode != 3:
+                notes.append(f"line {io.line}: <extrapolatemode> {io.extrapolatemode}: sphflex extrapolates in "
+                             "float64 always (the modes choose GPU float precisions in DualSPHysics)")
     if case.normals is not None:
         notes.append(f"line {case.normals.get('line')}: <normals>: boundary normals are used by mDBC only, "
                      "which sphflex does not run")

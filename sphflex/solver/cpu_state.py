@@ -494,16 +494,20 @@ class CPUState(GroupUpdates, Backend):
         return self.inout.step(t)
 
     def shifting_gradient(self, t):
-        from .shifting import concentration
-
         f, b, g, sc = self.fluid, self.bound, self.grid, self.scene
+        if getattr(self, "_concentration", None) is None:
+            from .shifting import concentration
+
+            self._concentration = LiteralCall(concentration, 4)
+            self._bmask = np.zeros(0, dtype=f.dtype)
         mode = sc.shifting
         bound = 0 if mode == 1 or not b.n else (1 if mode == 2 else 2)
-        bmask = (b.type != 0).astype(np.int8) if bound == 1 else np.zeros(0, dtype=np.int8)
-        kc, h = self.kc, self.case.constants.h
-        concentration(sc.kernel, sc.dim, bound, f.pos, f.rho, self.fcellstart, self._focc, b.pos, b.rho,
-                      self.bcellstart, bmask, int(g.n[0]), int(g.n[1]), int(g.n[2]), g.reach, 1.0 / h, kc["bfac"],
-                      4.0 * h * h, self.case.constants.massfluid, self.case.constants.massbound, f.shiftgrad, f.divr)
+        if bound == 1 and len(self._bmask) != b.n or self.bound_moves:
+            self._bmask = (b.type != 0).astype(f.dtype)     # 1 for moving and structure rows
+        # the fluid pair loop's buffers (sized for this sort's cells) serve here too
+        self._concentration(sc.kernel, sc.dim, bound, self.vw, f.pos, f.rho, self.fcellstart, self._focc,
+                            b.pos, b.rho, self.bcellstart, self._bmask, int(g.n[0]), int(g.n[1]), int(g.n[2]),
+                            g.reach, self.C, self._bufs, self._bufb, f.shiftgrad, f.divr)
 
     def shift(self, dt):
         """Apply the shift of the step (``dt``); returns the largest shift length."""

@@ -79,12 +79,13 @@ def _classify(pos, zone, zn, zo, zdepth, zt, ze1, ze2, action):
 
 
 @njit()
-def _column_backs(pos, zone, col, k, zn, zo, back_s, back_row):
-    """Deepest (most negative ``s``) particle of every column of zone ``k``."""
+def _column_backs(pos, zone, col, rows, k, zn, zo, back_s, back_row):
+    """Deepest (most negative ``s``) particle of every column of zone ``k`` among ``rows``."""
     for c in range(back_s.shape[0]):
         back_s[c] = 1e300
         back_row[c] = -1
-    for i in range(pos.shape[0]):
+    for r in range(rows.shape[0]):
+        i = rows[r]
         if zone[i] == k:
             s = ((pos[i, 0] - zo[0]) * zn[0] + (pos[i, 1] - zo[1]) * zn[1] + (pos[i, 2] - zo[2]) * zn[2])
             c = col[i]
@@ -162,8 +163,9 @@ def _solve(A, b, m):
 @njit(parallel=True)
 def _impose(KER, DIM, rows, pos, vel, rho, zone, fcellstart, origin, inv_cell, ncx, ncy, ncz, R,
             zn, zo, vmode, vcoef, rmode, zsurf, hydro, inv_gamma, rho0, massf, inv_h, alpha, bfac, fourh2,
-            determlimit, nlow):
-    """Velocity and density of the zone particles ``rows`` (see the module text)."""
+            determlimit, nlow, work):
+    """Velocity and density of the zone particles ``rows`` (see the module text). ``work``:
+    ``(len(rows), 4, 14)`` scratch (the systems of every particle, allocated once per call)."""
     m = DIM + 1
     for r in prange(rows.shape[0]):
         i = rows[r]
@@ -191,8 +193,14 @@ def _impose(KER, DIM, rows, pos, vel, rho, zone, fcellstart, origin, inv_cell, n
         cx = min(max(int((gx - origin[0]) * inv_cell), 0), ncx - 1)
         cy = min(max(int((gy - origin[1]) * inv_cell), 0), ncy - 1)
         cz = min(max(int((gz - origin[2]) * inv_cell), 0), ncz - 1)
-        A = np.zeros((4, 4))
-        B = np.zeros((4, 4))      # right-hand sides: rho, vx, vy, vz
+        A = work[r, :, 0:4]
+        B = work[r, :, 4:8]       # right-hand sides: rho, vx, vy, vz
+        Mq = work[r, :, 8:12]
+        sol = work[r, :, 12]
+        vals = work[r, :, 13]
+        for a in range(4):
+            for q in range(14):
+                work[r, a, q] = 0.0
         x0 = max(cx - R, 0)
         x1 = min(cx + R, ncx - 1)
         y0 = 0
@@ -246,15 +254,14 @@ def _impose(KER, DIM, rows, pos, vel, rho, zone, fcellstart, origin, inv_cell, n
         oy = yi - gy
         oz = zi - gz
         first = False
-        vals = np.zeros(4)
         if determlimit < 1e2:
             # one factorisation per right-hand side (m <= 4: cheaper than keeping the LU)
             first = True
-            sol = np.zeros(4)
             for q in range(4):
                 for a in range(m):
                     sol[a] = B[a, q]
-                Mq = A.copy()
+                    for cc in range(m):
+                        Mq[a, cc] = A[a, cc]
                 det = _solve(Mq, sol, m)
                 if abs(det) < determlimit:
                     first = False
@@ -354,6 +361,7 @@ class InOutRuntime:
             f.id[new] = np.arange(self.next_id, self.next_id + len(pos))
             self.next_id += len(pos)
         self._rows = np.zeros(0, dtype=np.int64)
+        self._work = np.empty((0, 4, 14))
         self.nzone = self.zone_count()
 
     # -- checkpointed scalars ------------------------------------------------------------------
@@ -388,10 +396,13 @@ class InOutRuntime:
         self._profile(t)
         kc = self.kc
         nlow = np.zeros(len(self._rows), dtype=np.int8)
+        if self._work.shape[0] < len(self._rows):
+            self._work = np.empty((int(1.5 * len(self._rows)) + 16, 4, 14))
         _impose(self.kernel, self.dim, self._rows, f.pos, f.vel, f.rho, f.zone, fcellstart, g.origin,
                 1.0 / g.cell, int(g.n[0]), int(g.n[1]), int(g.n[2]), g.reach, self.zn, self.zo, self.vmode,
                 self.vcoef, self.rmode, self.zsurf, self.hydro, 1.0 / self.case.constants.gamma, self.rho0, self.case.constants.massfluid,
-                1.0 / self.h, kc["alpha"], kc["bfac"], 4.0 * self.h * self.h, float(self.io.determlimit), nlow)
+                1.0 / self.h, kc["alpha"], kc["bfac"], 4.0 * self.h * self.h, float(self.io.determlimit), nlow,
+                self._work)
         self.low_order += int(nlow.sum())
 
     def zero(self, t):
@@ -432,6 +443,7 @@ class InOutRuntime:
                     c["removed_input"] += len(into)
             if remove.any():
                 f.keep(~remove)
+        zrows = np.nonzero(f.zone >= 0)[0]
         for k, z in enumerate(self.io.zones):
             if z.zsurf_remove and z.has_zsurf:
                 zs = z.zsurf(t)
@@ -439,15 +451,16 @@ class InOutRuntime:
                 if above.any():
                     c["removed_zsurf"] += int(above.sum())
                     f.keep(~above)
-            self._refill(k, z, t)
+                    zrows = np.nonzero(f.zone >= 0)[0]
+            self._refill(k, z, t, zrows)
         return f.n - n0
 
-    def _refill(self, k, z, t):
+    def _refill(self, k, z, t, zrows):
         f = self.fluid
         ns = len(z.seeds)
         back_s = np.empty(ns)
         back_row = np.empty(ns, dtype=np.int64)
-        _column_backs(f.pos, f.zone, f.col, k, self.zn[k], self.zo[k], back_s, back_row)
+        _column_backs(f.pos, f.zone, f.col, zrows, k, self.zn[k], self.zo[k], back_s, back_row)
         has = back_row >= 0
         n = self.zn[k]
         dp = self.dp

@@ -23,67 +23,107 @@ from __future__ import annotations
 
 import math
 
-from numba import literally, prange
+import numpy as np
+from numba import get_thread_id, literally, prange
 
 from ._numba import njit
-from .interactions import _fac, _ranges
+from .interactions import _ranges, _shape
 from .physics import cpu as phys
 
 
 @njit(parallel=True)
-def concentration(KER, DIM, BOUND, fpos, frho, fcellstart, focc, bpos, brho, bcellstart, bmask,
-                  ncx, ncy, ncz, R, inv_h, bfac, fourh2, massf, massb, grad, divr):
+def concentration(KER, DIM, BOUND, VW, fpos, frho, fcellstart, focc, bpos, brho, bcellstart, bmask,
+                  ncx, ncy, ncz, R, C, bufs, bufb, grad, divr):
     """``grad C`` and ``div r`` of every fluid particle, one gather per particle. ``BOUND``:
-    0 fluid neighbours only, 1 boundary neighbours where ``bmask`` is 1, 2 every boundary
-    neighbour."""
+    0 fluid neighbours only, 1 boundary neighbours weighted by ``bmask`` (1 or 0), 2 every
+    boundary neighbour.
+
+    Laid out as the fluid pair loop (:func:`sphflex.solver.interactions.fluid_forces`, whose
+    per-thread buffers it borrows): the candidates of a cell are copied once into a
+    structure-of-arrays buffer padded to the vector width ``VW`` with particles far away, so
+    the inner loop is contiguous and branch-free (the kernel shape is 0 beyond 2h and every term
+    carries ``r_ab``, so the self pair adds 0) and vectorises; ``bfac`` and the mass are applied
+    once per particle."""
     literally(KER)
     literally(DIM)
     literally(BOUND)
+    literally(VW)
+    zero = C.one - C.one
     for oc in prange(focc.shape[0]):
+        tid = get_thread_id()
+        buf = bufs[tid]
+        bb = bufb[tid]
         c = focc[oc]
         x0, x1, y0, y1, z0, z1 = _ranges(c, ncx, ncy, ncz, DIM, R)
+        nf = np.uint64(0)
+        nb = np.uint64(0)
+        for zz in range(z0, z1 + 1):
+            for yy in range(y0, y1 + 1):
+                base = ncx * (yy + ncy * zz)
+                for j in range(fcellstart[base + x0], fcellstart[base + x1 + 1]):
+                    buf[0, nf] = fpos[j, 0]
+                    buf[1, nf] = fpos[j, 1]
+                    buf[2, nf] = fpos[j, 2]
+                    buf[3, nf] = C.massf / frho[j]
+                    nf += np.uint64(1)
+                if BOUND > 0:
+                    for j in range(bcellstart[base + x0], bcellstart[base + x1 + 1]):
+                        bb[0, nb] = bpos[j, 0]
+                        bb[1, nb] = bpos[j, 1]
+                        bb[2, nb] = bpos[j, 2]
+                        vol = C.massb / brho[j]
+                        if BOUND == 1:
+                            vol = vol * bmask[j]
+                        bb[3, nb] = vol
+                        nb += np.uint64(1)
+        i0 = fcellstart[c]
+        px = fpos[i0, 0] + C.pad
+        vw = np.uint64(VW)
+        nfp = (nf + vw - np.uint64(1)) // vw * vw
+        nbp = (nb + vw - np.uint64(1)) // vw * vw
+        for k in range(nf, nfp):
+            buf[0, k] = px
+            buf[1, k] = fpos[i0, 1]
+            buf[2, k] = fpos[i0, 2]
+            buf[3, k] = zero
+        for k in range(nb, nbp):
+            bb[0, k] = px
+            bb[1, k] = fpos[i0, 1]
+            bb[2, k] = fpos[i0, 2]
+            bb[3, k] = zero
         for i in range(fcellstart[c], fcellstart[c + 1]):
             xi = fpos[i, 0]
             yi = fpos[i, 1]
             zi = fpos[i, 2]
-            gx = 0.0
-            gy = 0.0
-            gz = 0.0
-            dv = 0.0
-            for zz in range(z0, z1 + 1):
-                for yy in range(y0, y1 + 1):
-                    base = ncx * (yy + ncy * zz)
-                    for j in range(fcellstart[base + x0], fcellstart[base + x1 + 1]):
-                        dx = xi - fpos[j, 0]
-                        dy = yi - fpos[j, 1]
-                        dz = zi - fpos[j, 2]
-                        rr2 = dx * dx + dy * dy + dz * dz
-                        if rr2 < fourh2 and rr2 > 0.0:
-                            a, b, cc, d = phys.shift_concentration_terms(
-                                dx, dy, dz, rr2, _fac(KER, rr2, inv_h, bfac), massf / frho[j])
-                            gx += a
-                            gy += b
-                            gz += cc
-                            dv += d
-                    if BOUND > 0:
-                        for j in range(bcellstart[base + x0], bcellstart[base + x1 + 1]):
-                            if BOUND == 1 and bmask[j] == 0:
-                                continue
-                            dx = xi - bpos[j, 0]
-                            dy = yi - bpos[j, 1]
-                            dz = zi - bpos[j, 2]
-                            rr2 = dx * dx + dy * dy + dz * dz
-                            if rr2 < fourh2:
-                                a, b, cc, d = phys.shift_concentration_terms(
-                                    dx, dy, dz, rr2, _fac(KER, rr2, inv_h, bfac), massb / brho[j])
-                                gx += a
-                                gy += b
-                                gz += cc
-                                dv += d
-            grad[i, 0] = gx
-            grad[i, 1] = gy
-            grad[i, 2] = gz
-            divr[i] = dv
+            gx = zero
+            gy = zero
+            gz = zero
+            dv = zero
+            for k in range(nfp):
+                dx = xi - buf[0, k]
+                dy = zero if DIM == 2 else yi - buf[1, k]
+                dz = zi - buf[2, k]
+                rr2 = dx * dx + dy * dy + dz * dz
+                a, b, cc, d = phys.shift_concentration_terms(dx, dy, dz, rr2, _shape(KER, rr2, C), buf[3, k])
+                gx += a
+                gy += b
+                gz += cc
+                dv += d
+            if BOUND > 0:
+                for k in range(nbp):
+                    dx = xi - bb[0, k]
+                    dy = zero if DIM == 2 else yi - bb[1, k]
+                    dz = zi - bb[2, k]
+                    rr2 = dx * dx + dy * dy + dz * dz
+                    a, b, cc, d = phys.shift_concentration_terms(dx, dy, dz, rr2, _shape(KER, rr2, C), bb[3, k])
+                    gx += a
+                    gy += b
+                    gz += cc
+                    dv += d
+            grad[i, 0] = gx * C.bfac
+            grad[i, 1] = gy * C.bfac
+            grad[i, 2] = gz * C.bfac
+            divr[i] = dv * C.bfac
 
 
 @njit(parallel=True)

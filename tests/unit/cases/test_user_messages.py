@@ -59,7 +59,7 @@ def assert_refused(res, path, needle, *messages):
 
 # -- 1. check says what run would refuse --------------------------------------------------------
 @pytest.mark.parametrize("params,needle,message", [
-    ('<parameter key="Shifting" value="1" />', 'key="Shifting"', "particle shifting is not supported"),
+    ('<parameter key="ShiftAdvALE" value="1" />', 'key="ShiftAdvALE"', "ALE form of DualSPHysics' advanced"),
     ('<parameter key="Boundary" value="2" />', 'key="Boundary"', "mDBC (Boundary=2) is not"),
     ('<parameter key="XPeriodicIncZ" value="0" />', 'key="XPeriodicIncZ"', "periodic boundaries are not supported"),
     ('<parameter key="DtFixedFile" value="dt.csv" />', 'key="DtFixedFile"', "use DtFixed"),
@@ -101,9 +101,25 @@ def test_check_of_a_runnable_case_exits_0():
     assert "would refuse" not in res.output
 
 
-def test_shipped_inout_case_is_refused_by_check_as_by_run():
-    path = os.path.join(CASES, "turekhron_fsi2.xml")
-    assert_refused(check(path), path, "<inout>", "inlet/outlet zones are not supported")
+@pytest.mark.parametrize("old,new,needle,messages", [
+    ('<refilling value="0"', '<refilling value="7"', '<refilling value="7"',
+     ("<refilling>", "value=7 is not an option", "0 (simple full)", "2 (advanced (reverse flows))")),
+    ('<particles mkfluid="1" direction="right" />', '<particles mkfluid="1" direction="up" />', 'direction="up"',
+     ("direction='up' is not a direction", "custom")),
+    ('<imposevelocity mode="2"', '<imposevelocity mode="3"', '<imposevelocity mode="3"',
+     ("<imposevelocity>", "mode=3 is not an option", "2 (extrapolated)")),
+    ('<particles mkfluid="1" direction="right" />', '<particles mkfluid="7" direction="right" />', 'mkfluid="7"',
+     ("no fluid particles of mkfluid 7",)),
+])
+def test_bad_inout_is_refused_by_check_as_by_run(tmp_path, old, new, needle, messages):
+    text = open(os.path.join(CASES, "channel_inout2d.xml")).read()
+    assert old in text
+    path = tmp_path / "chan.xml"
+    path.write_text(text.replace(old, new, 1))
+    err = assert_refused(check(path), path, needle, "cannot run this case", *messages)
+    with pytest.raises(CaseError) as exc:
+        Scene.from_case(load_case(str(path)))
+    assert str(exc.value) in err
 
 
 def test_no_escape_from_the_refusals():
@@ -194,10 +210,10 @@ def test_every_parameter_says_what_sphflex_does_with_it():
         assert status in ("used", "refused", "refused_changed", "harmless") and why, key
 
 
-def test_every_example_case_loads_and_only_turekhron_is_refused():
+def test_every_example_case_loads_and_none_is_refused():
     refused = {name for name in sorted(os.listdir(CASES)) if name.endswith(".xml")
                and run_problems(load_case(os.path.join(CASES, name)))}
-    assert refused == {"turekhron_fsi2.xml"}
+    assert refused == set()
 
 
 # -- 4. numbers and sizes ------------------------------------------------------------------------

@@ -1,0 +1,121 @@
+"""Inlet/outlet zones (sphflex/cases/inout.py, sphflex/solver/openbc.py): the zones of the
+channel case, particle creation and removal with unique ids and consistent counts, imposed
+velocity and density, resume bit for bit, and the Poiseuille channel's flux and profile."""
+import os
+
+import h5py
+import numpy as np
+import pytest
+
+from sphflex.cases.inout import read_inout
+from sphflex.post import channel as ch
+from sphflex.runner import open_case, run
+from sphflex.solver.simulation import Simulation
+
+from ...conftest import CASES
+from ..io.test_resume import resumed, same_run
+
+CHANNEL = os.path.join(CASES, "channel_inout2d.xml")
+QUIET = {"vtk": False, "echo": lambda s: None}
+
+
+@pytest.fixture(scope="module")
+def coarse():
+    return open_case(CHANNEL, dp=0.1)
+
+
+def test_zones_of_the_channel(coarse):
+    io = read_inout(coarse)
+    dp = 0.1
+    inlet, outlet = io.zones
+    assert io.determlimit == 1e-3 and io.extrapolatemode == 3
+    np.testing.assert_allclose(inlet.normal, [1, 0, 0])
+    np.testing.assert_allclose(outlet.normal, [-1, 0, 0])
+    # the mkfluid particles are the first layer; the interface lies dp/2 ahead of them
+    assert inlet.origin[0] == pytest.approx(0.5 * dp) and outlet.origin[0] == pytest.approx(3.0 - 0.5 * dp)
+    assert len(inlet.seeds) == len(outlet.seeds) == 9          # z = dp .. H - dp
+    assert inlet.layers == 4 and inlet.depth == pytest.approx(4 * dp)
+    assert (inlet.vel_mode, inlet.profile, inlet.rhop_mode, inlet.refilling, inlet.treatment) == (1, 3, 2, 0, 2)
+    assert (outlet.vel_mode, outlet.rhop_mode, outlet.refilling, outlet.treatment) == (2, 0, 2, 1)
+    # the parabola through (0, 0), (H/2, Umax), (H, 0), ramped over 0.5 s
+    z = np.array([0.0, 0.25, 0.5, 1.0])
+    np.testing.assert_allclose(inlet.velocity(1.0, z), [0, 0.75, 1.0, 0], atol=1e-12)
+    np.testing.assert_allclose(inlet.velocity(0.25, z), [0, 0.375, 0.5, 0], atol=1e-12)
+
+
+def test_layers_made_at_the_start_and_ids_unique(coarse):
+    sim = Simulation(coarse)
+    f = sim.backend.fluid
+    nfluid = sum(b.count for b in coarse.blocks if b.kind == "fluid")
+    assert f.n == nfluid + 2 * 9 * 3                # 3 more layers behind each zone's first
+    assert np.count_nonzero(f.zone == 0) == np.count_nonzero(f.zone == 1) == 9 * 4
+    assert len(np.unique(f.id)) == f.n
+    new = f.id >= len(coarse.particles.mk)
+    assert new.sum() == 2 * 9 * 3 and np.all(f.zone[new] >= 0)
+    # behind the interface, on the lattice
+    x = f.pos[f.zone == 0, 0]
+    np.testing.assert_allclose(np.unique(np.round(x, 9)), [-0.3, -0.2, -0.1, 0.0])
+
+
+def test_counts_stay_consistent_and_velocities_are_imposed(coarse):
+    sim = Simulation(coarse)
+    f = sim.backend.fluid
+    n0 = f.n
+    ids_seen = set(f.id.tolist())
+    io = sim.backend.inout
+    for _ in range(6):
+        sim.advance(sim.time + 0.25)
+        c = io.counts
+        assert f.n == n0 + c["created"] - c["removed_back"] - c["removed_input"] - c["removed_zsurf"] \
+            - sim.excluded["pos"] - sim.excluded["rho"]
+        assert len(np.unique(f.id)) == f.n
+        # ids of particles made during the run are new ones, never reused
+        made = set(f.id.tolist()) - ids_seen
+        assert all(i >= len(coarse.particles.mk) for i in made)
+        ids_seen |= made
+        # every inlet column is full (no void at the zone): 4 particles each
+        cols = np.bincount(f.col[f.zone == 0], minlength=9)
+        assert cols.min() >= 3 and cols.max() <= 5, cols
+    assert c["created"] > 0 and c["released"] > 0 and c["converted"] > 0 and c["removed_back"] > 0
+    # the inlet's particles move with the imposed parabola (t > 0.5 s: steady)
+    z0 = f.zone == 0
+    u = ch.poiseuille(f.pos[z0, 2], 1.0, 0.0, 1.0)
+    np.testing.assert_allclose(f.vel[z0, 0], u, atol=1e-12)
+    assert np.all(f.vel[z0, 2] == 0)
+    # the outlet's density is imposed (rhop0), its velocity extrapolated (outflow)
+    z1 = f.zone == 1
+    assert np.all(f.rho[z1] == 1000.0)
+    assert np.mean(f.vel[z1, 0]) > 0.3
+    # snapshots carry the particles made during the run
+    snap = sim.snapshot()
+    assert len(snap["id"]) == f.n + sim.backend.bound.n
+    assert set(np.unique(snap["zone"])) == {-1, 0, 1}
+    assert np.all(snap["mass"][snap["type"] == 3] == coarse.constants.massfluid)
+    assert {1, 2} <= set(np.unique(snap["mk"][snap["type"] == 3]).tolist()) <= {1, 2, 3}
+
+
+@pytest.mark.parametrize("scheme", [2, 1])
+def test_resume_bit_for_bit(tmp_path, scheme):
+    text = open(CHANNEL).read()
+    old = '<parameter key="StepAlgorithm" value="2"'
+    assert old in text
+    xml = tmp_path / "chan.xml"
+    xml.write_text(text.replace(old, f'<parameter key="StepAlgorithm" value="{scheme}"'))
+    case = open_case(str(xml), dp=0.1)
+    whole, part = resumed(case, tmp_path, 0.4, 0.8, 0.2)
+    same_run(whole, part)
+    with h5py.File(os.path.join(part, "restart.h5")) as f:
+        assert f["fluid"].attrs["n"] == len(f["fluid/id"])
+
+
+def test_poiseuille_channel_flux_and_profile(tmp_path):
+    """The quick version of the validation: 20 particles across, the flux through three sections
+    and the core profile averaged over t = 3..5 s (the resolution study is in the validation
+    tier and docs/validation.md)."""
+    case = open_case(CHANNEL, dp=0.05)
+    out = str(tmp_path / "r20")
+    run(case, out, tmax=5.0, tout=0.25, **QUIET)
+    res = ch.channel_errors(out, t_from=3.0)
+    assert abs(res["flux_error"]) < 0.02, res
+    assert res["core_error"] < 0.05, res
+    assert res["lost"] == 0 and res["min_count_ratio"] > 0.97, res
