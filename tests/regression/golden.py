@@ -39,10 +39,12 @@ RUNS = {
     "cantilever3d": {"tmax": 0.005},
     "csm3_3d": {"tmax": 0.005},
     "dambreak_fsi3d": {"dp": 0.006, "tmax": 0.0006},
+    "turekhron_fsi2": {"dp": 0.005, "tmax": 0.001},
+    "channel_inout2d": {"dp": 0.1, "tmax": 0.3},
 }
 
 #: cases that ``sphflex run`` refuses, with a piece of the message it gives
-REFUSED = {"turekhron_fsi2": "cannot run this case"}
+REFUSED = {}
 
 
 def golden_numbers(name: str) -> dict:
@@ -61,7 +63,9 @@ def golden_numbers(name: str) -> dict:
         with h5py.File(last) as h:
             g = h["particles"]
             pos, typ, ids = g["pos"][...], g["type"][...], g["id"][...]
-        x0 = case.particles.pos[ids]
+        known = ids < len(case.particles.mk)     # inlet zones make particles with new ids
+        x0 = np.full((len(ids), 3), np.nan)
+        x0[known] = case.particles.pos[ids[known]]
         res = {"status": info["status"], "steps": int(info["steps"]), "particles": int(len(ids))}
         fl = typ == 3
         if fl.any():

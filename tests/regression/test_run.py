@@ -112,9 +112,14 @@ def test_unstable_run_stops_with_diagnostic(tmp_path):
 
 
 def test_unsupported_effect_is_refused(tmp_path):
-    res = CliRunner().invoke(main, ["run", os.path.join(CASES, "turekhron_fsi2.xml"), "--out", str(tmp_path / "o")])
+    """DualSPHysics' FSI2 file with its mDBC switch on (Boundary=2): refused before the run."""
+    text = open(os.path.join(CASES, "turekhron_fsi2.xml")).read()
+    assert 'mdbc="false"' in text
+    path = tmp_path / "fsi2_mdbc.xml"
+    path.write_text(text.replace('mdbc="false"', 'mdbc="true"'))
+    res = CliRunner().invoke(main, ["run", str(path), "--out", str(tmp_path / "o")])
     assert res.exit_code == 2
-    assert "cannot run this case" in res.output
+    assert "cannot run this case" in res.output and "mDBC" in res.output
 
 
 def test_run_from_gencase_output(tmp_path):
