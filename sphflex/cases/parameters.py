@@ -92,11 +92,10 @@ HANDLING = {
     "ViscoBoundFactor": ("used", "solver/interactions.py"),
     "DensityDT": ("used", "scene effects"),
     "DensityDTvalue": ("used", "solver/interactions.py"),
-    "Shifting": ("used", "solver/shifting.py (modes 1-4)"),
+    "Shifting": ("used", "solver/shifting.py (modes 1-3; 4, DualSPHysics' advanced shifting, is refused)"),
     "ShiftCoef": ("used", "solver/shifting.py"),
     "ShiftTFS": ("used", "solver/shifting.py: free-surface detection"),
-    "ShiftAdvCoef": ("harmless", "DualSPHysics' advanced shifting only; sphflex's mode 4 is Lind's surface "
-                                 "treatment (solver/shifting.py) and does not read it"),
+    "ShiftAdvCoef": ("harmless", "read only with Shifting = 4 (advanced shifting), which is refused"),
     "ShiftAdvALE": ("refused_changed", "the ALE form of DualSPHysics' advanced shifting is not supported"),
     "ShiftAdvNCPress": ("refused_changed", "the non-conservative pressure of DualSPHysics' advanced shifting is "
                                            "not supported"),

@@ -84,6 +84,9 @@ def run_problems(case) -> list:
         elif name == "periodic":
             where = _param_where(case, next(k for k in PERIODIC_KEYS if k in case.parameters_given))
         add(f"{why} (the case asks for '{name}')", where)
+    if "shifting" in eff and p["Shifting"] == 4:
+        add("Shifting = 4 (DualSPHysics' advanced shifting, with ShiftAdvCoef) is not supported; use 3 (full "
+            "shifting, Lind et al. 2012) with ShiftTFS for the free surface", _param_where(case, "Shifting"))
     if "inout" in eff:
         from .inout import read_inout
 

@@ -126,3 +126,18 @@ def channel_errors(run_dir, t_from, umax=1.0, z0=0.0, z1=1.0, length=3.0, x_prof
             "min_count_ratio": min(counts) / counts[0] if counts and counts[0] else float("nan"),
             "lost": int(sum(exc.values())) if exc else 0,
             "samples": len(fluxes), "dp": dp}
+
+
+def disorder(snap, dp, box):
+    """Particle disorder of the fluid inside ``box`` = (xmin, xmax, zmin, zmax): the standard
+    deviation of the nearest-neighbour distance and its smallest value, in dp (0 and 1 on the
+    initial lattice)."""
+    from scipy.spatial import cKDTree
+
+    p = np.asarray(snap["pos"])[:, [0, 2]]
+    fl = np.asarray(snap["type"]) == TYPE_FLUID
+    p = p[fl]
+    inner = (p[:, 0] > box[0]) & (p[:, 0] < box[1]) & (p[:, 1] > box[2]) & (p[:, 1] < box[3])
+    d, _ = cKDTree(p).query(p[inner], k=2)
+    nn = d[:, 1] / dp
+    return float(np.std(nn)), float(nn.min())

@@ -447,7 +447,18 @@ class CPUState(GroupUpdates, Backend):
         grad = f.gradvel if sc.visc == 2 else self._nosps
         ncx, ncy, ncz = int(g.n[0]), int(g.n[1]), int(g.n[2])
         R = g.reach
-        ncell = (2 * R + 1) ** sc.dim      # a bound on the candidates of any cell
+        self._ensure_buffers()
+        self._fluid_forces(sc.kernel, sc.visc, sc.ddt, sc.dim, self.vw,
+                           f.pos, f.vel, f.rho, f.press, tau, self.fcellstart, self._focc,
+                           b.pos, b.vel, b.rho, b.press, self.bcellstart,
+                           ncx, ncy, ncz, R, C, self._bufs, self._bufb, self.vq_scale,
+                           f.ace, f.drho, f.viscdt, grad)
+
+    def _ensure_buffers(self):
+        """The per-thread candidate buffers of the cell-buffered pair loops, large enough for
+        the current sort (the fluid pair loop's; the shifting loop borrows them)."""
+        f, g, sc = self.fluid, self.grid, self.scene
+        ncell = (2 * g.reach + 1) ** sc.dim      # a bound on the candidates of any cell
         mf = ncell * self._fmost
         mb = ncell * self.bmost
         nthr = numba.config.NUMBA_NUM_THREADS
@@ -456,11 +467,6 @@ class CPUState(GroupUpdates, Backend):
             self._bufs = np.zeros((nthr, nfields, ia.buffer_len(int(mf * 1.25), self.vw)), dtype=f.dtype)
         if self._bufb.shape[0] < nthr or self._bufb.shape[2] < mb + self.vw:
             self._bufb = np.zeros((nthr, 9, ia.buffer_len(int(mb * 1.25), self.vw)), dtype=f.dtype)
-        self._fluid_forces(sc.kernel, sc.visc, sc.ddt, sc.dim, self.vw,
-                           f.pos, f.vel, f.rho, f.press, tau, self.fcellstart, self._focc,
-                           b.pos, b.vel, b.rho, b.press, self.bcellstart,
-                           ncx, ncy, ncz, R, C, self._bufs, self._bufb, self.vq_scale,
-                           f.ace, f.drho, f.viscdt, grad)
 
     def boundary_density(self, t):
         f, b, g, C, sc = self.fluid, self.bound, self.grid, self.C, self.scene
@@ -504,7 +510,8 @@ class CPUState(GroupUpdates, Backend):
         bound = 0 if mode == 1 or not b.n else (1 if mode == 2 else 2)
         if bound == 1 and len(self._bmask) != b.n or self.bound_moves:
             self._bmask = (b.type != 0).astype(f.dtype)     # 1 for moving and structure rows
-        # the fluid pair loop's buffers (sized for this sort's cells) serve here too
+        # the fluid pair loop's buffers serve here too
+        self._ensure_buffers()
         self._concentration(sc.kernel, sc.dim, bound, self.vw, f.pos, f.rho, self.fcellstart, self._focc,
                             b.pos, b.rho, self.bcellstart, self._bmask, int(g.n[0]), int(g.n[1]), int(g.n[2]),
                             g.reach, self.C, self._bufs, self._bufb, f.shiftgrad, f.divr)
@@ -517,7 +524,7 @@ class CPUState(GroupUpdates, Backend):
         if not f.n:
             return 0.0
         tfs = float(p["ShiftTFS"])
-        surface = 0 if tfs <= 0 else (2 if self.scene.shifting == 4 else 1)
+        surface = 0 if tfs <= 0 else 1
         apply_shift(f.pos, f.vel, f.shiftgrad, f.divr, f.zone if f.has("zone") else self._noz,
                     float(p["ShiftCoef"]) * self.case.constants.h * dt, tfs, surface, f.shiftlen)
         return float(f.shiftlen.max())

@@ -8,14 +8,12 @@ After the update of a step, every fluid particle moves by
 the gradient of the particle concentration: clumps spread out and voids close, while the flow
 itself (velocity, density) is left as it is. The gradient is taken in the last interaction of
 the step (the corrector's for the Symplectic scheme), from the fluid and, by mode, from the
-boundary: ``Shifting`` 1 fluid only, 2 fluid and the moving boundary (structures included), 3 and
-4 every particle.
+boundary: ``Shifting`` 1 fluid only, 2 fluid and the moving boundary (structures included), 3
+every particle. Mode 4 (DualSPHysics' advanced shifting, ``ShiftAdv*``) is refused by the run.
 
 Free surface (``ShiftTFS > 0``): where the divergence of position ``div r_a = -sum_b V_b F r^2``
-(``dim`` in the bulk) falls below ``ShiftTFS``, the particle is at a free surface and modes 1-3
-do not shift it; mode 4 ("full advanced") shifts it along the surface only, its displacement
-less its component along ``grad C`` (Lind et al.'s surface treatment, sec. 3.2; sphflex's own
-form, not DualSPHysics' ``ShiftAdv*`` scheme, whose options are refused).
+(``dim`` in the bulk) falls below ``ShiftTFS``, the particle is at a free surface and is not
+shifted (a shift along ``grad C`` there would pull it out of the fluid).
 
 Particles of inlet/outlet zones are neighbours but are not shifted (their motion is imposed).
 """
@@ -129,8 +127,7 @@ def concentration(KER, DIM, BOUND, VW, fpos, frho, fcellstart, focc, bpos, brho,
 @njit(parallel=True)
 def apply_shift(pos, vel, grad, divr, zone, coef_h_dt, tfs, SURFACE, stats):
     """Move the fluid particles by ``coef*h*dt*|v| grad C`` (see the module text). ``SURFACE``:
-    0 no free-surface detection, 1 surface particles are not shifted, 2 they are shifted along
-    the surface only. ``zone`` (length 0 without inlet/outlet zones): zone particles stay.
+    0 no free-surface detection, 1 particles with ``divr < tfs`` are not shifted. ``zone`` (length 0 without inlet/outlet zones): zone particles stay.
     ``stats[i]``: the shift's length (for the run's report)."""
     nz = zone.shape[0]
     for i in prange(pos.shape[0]):
@@ -143,17 +140,9 @@ def apply_shift(pos, vel, grad, divr, zone, coef_h_dt, tfs, SURFACE, stats):
         sy = k * grad[i, 1]
         sz = k * grad[i, 2]
         if SURFACE > 0 and divr[i] < tfs:
-            if SURFACE == 1:
-                sx = 0.0
-                sy = 0.0
-                sz = 0.0
-            else:
-                g2 = grad[i, 0] * grad[i, 0] + grad[i, 1] * grad[i, 1] + grad[i, 2] * grad[i, 2]
-                if g2 > 0.0:
-                    p = (sx * grad[i, 0] + sy * grad[i, 1] + sz * grad[i, 2]) / g2
-                    sx -= p * grad[i, 0]
-                    sy -= p * grad[i, 1]
-                    sz -= p * grad[i, 2]
+            sx = 0.0
+            sy = 0.0
+            sz = 0.0
         pos[i, 0] += sx
         pos[i, 1] += sy
         pos[i, 2] += sz

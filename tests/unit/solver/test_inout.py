@@ -1,6 +1,6 @@
 """Inlet/outlet zones (sphflex/cases/inout.py, sphflex/solver/openbc.py): the zones of the
 channel case, particle creation and removal with unique ids and consistent counts, imposed
-velocity and density, resume bit for bit, and the Poiseuille channel's flux and profile."""
+velocity and density, resume bit for bit (the channel's flux and profile: test_shifting.py)."""
 import os
 
 import h5py
@@ -9,14 +9,13 @@ import pytest
 
 from sphflex.cases.inout import read_inout
 from sphflex.post import channel as ch
-from sphflex.runner import open_case, run
+from sphflex.runner import open_case
 from sphflex.solver.simulation import Simulation
 
 from ...conftest import CASES
 from ..io.test_resume import resumed, same_run
 
 CHANNEL = os.path.join(CASES, "channel_inout2d.xml")
-QUIET = {"vtk": False, "echo": lambda s: None}
 
 
 @pytest.fixture(scope="module")
@@ -108,14 +107,5 @@ def test_resume_bit_for_bit(tmp_path, scheme):
         assert f["fluid"].attrs["n"] == len(f["fluid/id"])
 
 
-def test_poiseuille_channel_flux_and_profile(tmp_path):
-    """The quick version of the validation: 20 particles across, the flux through three sections
-    and the core profile averaged over t = 3..5 s (the resolution study is in the validation
-    tier and docs/validation.md)."""
-    case = open_case(CHANNEL, dp=0.05)
-    out = str(tmp_path / "r20")
-    run(case, out, tmax=5.0, tout=0.25, **QUIET)
-    res = ch.channel_errors(out, t_from=3.0)
-    assert abs(res["flux_error"]) < 0.02, res
-    assert res["core_error"] < 0.05, res
-    assert res["lost"] == 0 and res["min_count_ratio"] > 0.97, res
+# the Poiseuille channel's flux and profile (the quick version of the validation): with and
+# without shifting in test_shifting.py
