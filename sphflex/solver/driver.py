@@ -24,6 +24,10 @@ BLOWUP_MACH = 10.0
 TIMER_OF = {"move_boundaries": "sort", "sort_fluid": "sort"}
 #: operations needed only in the last interaction of a step (the shift is applied after it)
 FINAL_ONLY = {"shifting_gradient"}
+#: operations of the first interaction of a step only: the inlet/outlet zones' velocity and
+#: density are imposed once, at the start of the step, and held over it (the integrator moves
+#: the zone particles with them)
+FIRST_ONLY = {"inout_impose"}
 
 
 class Driver:
@@ -108,7 +112,7 @@ class Driver:
         self._inter_count += 1
         final = self._inter_count >= self.integrator.interactions_per_step
         for name, call in self.scene.interaction:
-            if call in FINAL_ONLY and not final:
+            if call in FINAL_ONLY and not final or call in FIRST_ONLY and self._inter_count > 1:
                 continue
             t0 = time.perf_counter()
             getattr(be, call)(t)

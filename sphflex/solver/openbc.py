@@ -4,8 +4,8 @@ The zones' particles are fluid particles of the fluid group with ``zone[i] = k``
 ordinary fluid particle) and ``col[i]``, the column (first-layer lattice point) they belong to.
 They take part in every pair loop as fluid neighbours, so the fluid next to a zone sees a full
 kernel support; their own accelerations and density rates are discarded (:meth:`InOutRuntime.zero`):
-their velocity and density are *imposed* at every interaction (:meth:`InOutRuntime.impose`) and
-they move with that velocity.
+their velocity and density are *imposed* at the start of every step (:meth:`InOutRuntime.impose`,
+in the step's first interaction), held over the step, and they move with that velocity.
 
 * velocity ``mode 0/1``: ``v(z, t) n`` (uniform, linear or parabolic in z, fixed or linear in
   time between the table's rows); ``mode 2``: extrapolated from the fluid;
@@ -126,9 +126,9 @@ def _fac64(KER, rr2, inv_h, bfac):
 
 
 @njit()
-def _solve(A, b, m):
-    """Gaussian elimination with partial pivoting of the ``m x m`` system in place; returns the
-    determinant (0 when singular)."""
+def _solve_multi(A, B, m):
+    """Gaussian elimination with partial pivoting of ``A X = B`` (``m x m``, 4 right-hand
+    sides) in place: ``B`` becomes ``X``. Returns the determinant of ``A`` (0: singular)."""
     det = 1.0
     for c in range(m):
         p = c
@@ -142,21 +142,24 @@ def _solve(A, b, m):
                 t = A[c, k]
                 A[c, k] = A[p, k]
                 A[p, k] = t
-            t = b[c]
-            b[c] = b[p]
-            b[p] = t
+            for q in range(4):
+                t = B[c, q]
+                B[c, q] = B[p, q]
+                B[p, q] = t
             det = -det
         det *= A[c, c]
         for r in range(c + 1, m):
             f = A[r, c] / A[c, c]
             for k in range(c, m):
                 A[r, k] -= f * A[c, k]
-            b[r] -= f * b[c]
-    for c in range(m - 1, -1, -1):
-        s = b[c]
-        for k in range(c + 1, m):
-            s -= A[c, k] * b[k]
-        b[c] = s / A[c, c]
+            for q in range(4):
+                B[r, q] -= f * B[c, q]
+    for q in range(4):
+        for c in range(m - 1, -1, -1):
+            s = B[c, q]
+            for k in range(c + 1, m):
+                s -= A[c, k] * B[k, q]
+            B[c, q] = s / A[c, c]
     return det
 
 
@@ -165,7 +168,7 @@ def _impose(KER, DIM, rows, pos, vel, rho, zone, fcellstart, origin, inv_cell, n
             zn, zo, vmode, vcoef, rmode, zsurf, hydro, inv_gamma, rho0, massf, inv_h, alpha, bfac, fourh2,
             determlimit, nlow, work):
     """Velocity and density of the zone particles ``rows`` (see the module text). ``work``:
-    ``(len(rows), 4, 14)`` scratch (the systems of every particle, allocated once per call)."""
+    ``(len(rows), 4, 17)`` scratch (the systems of every particle, allocated once per call)."""
     m = DIM + 1
     for r in prange(rows.shape[0]):
         i = rows[r]
@@ -196,10 +199,10 @@ def _impose(KER, DIM, rows, pos, vel, rho, zone, fcellstart, origin, inv_cell, n
         A = work[r, :, 0:4]
         B = work[r, :, 4:8]       # right-hand sides: rho, vx, vy, vz
         Mq = work[r, :, 8:12]
-        sol = work[r, :, 12]
-        vals = work[r, :, 13]
+        X = work[r, :, 12:16]
+        vals = work[r, :, 16]
         for a in range(4):
-            for q in range(14):
+            for q in range(17):
                 work[r, a, q] = 0.0
         x0 = max(cx - R, 0)
         x1 = min(cx + R, ncx - 1)
@@ -255,21 +258,21 @@ def _impose(KER, DIM, rows, pos, vel, rho, zone, fcellstart, origin, inv_cell, n
         oz = zi - gz
         first = False
         if determlimit < 1e2:
-            # one factorisation per right-hand side (m <= 4: cheaper than keeping the LU)
-            first = True
-            for q in range(4):
-                for a in range(m):
-                    sol[a] = B[a, q]
-                    for cc in range(m):
-                        Mq[a, cc] = A[a, cc]
-                det = _solve(Mq, sol, m)
-                if abs(det) < determlimit:
-                    first = False
-                    break
-                if DIM == 2:
-                    vals[q] = sol[0] + sol[1] * ox + sol[2] * oz
-                else:
-                    vals[q] = sol[0] + sol[1] * ox + sol[2] * oy + sol[3] * oz
+            # one elimination for the four right-hand sides, on copies (the Shepard fallback
+            # needs the sums)
+            for a in range(m):
+                for cc in range(m):
+                    Mq[a, cc] = A[a, cc]
+                for q in range(4):
+                    X[a, q] = B[a, q]
+            det = _solve_multi(Mq, X, m)
+            if abs(det) >= determlimit:
+                first = True
+                for q in range(4):
+                    if DIM == 2:
+                        vals[q] = X[0, q] + X[1, q] * ox + X[2, q] * oz
+                    else:
+                        vals[q] = X[0, q] + X[1, q] * ox + X[2, q] * oy + X[3, q] * oz
         if not first:
             nlow[r] = 1
             for q in range(4):
@@ -361,7 +364,7 @@ class InOutRuntime:
             f.id[new] = np.arange(self.next_id, self.next_id + len(pos))
             self.next_id += len(pos)
         self._rows = np.zeros(0, dtype=np.int64)
-        self._work = np.empty((0, 4, 14))
+        self._work = np.empty((0, 4, 17))
         self.nzone = self.zone_count()
 
     # -- checkpointed scalars ------------------------------------------------------------------
@@ -397,7 +400,7 @@ class InOutRuntime:
         kc = self.kc
         nlow = np.zeros(len(self._rows), dtype=np.int8)
         if self._work.shape[0] < len(self._rows):
-            self._work = np.empty((int(1.5 * len(self._rows)) + 16, 4, 14))
+            self._work = np.empty((int(1.5 * len(self._rows)) + 16, 4, 17))
         _impose(self.kernel, self.dim, self._rows, f.pos, f.vel, f.rho, f.zone, fcellstart, g.origin,
                 1.0 / g.cell, int(g.n[0]), int(g.n[1]), int(g.n[2]), g.reach, self.zn, self.zo, self.vmode,
                 self.vcoef, self.rmode, self.zsurf, self.hydro, 1.0 / self.case.constants.gamma, self.rho0, self.case.constants.massfluid,
@@ -407,7 +410,7 @@ class InOutRuntime:
 
     def zero(self, t):
         f = self.fluid
-        _zero_rows(self._rows, f.ace, f.drho)
+        _zero_rows(np.nonzero(f.zone >= 0)[0], f.ace, f.drho)
 
     # -- per step -----------------------------------------------------------------------------------
     def step(self, t):

@@ -93,7 +93,7 @@ class Scene:
             if sc.inout is not None:
                 ops.append(Operator("inout zones", f"{len(sc.inout.zones)} inlet/outlet zone(s): "
                                     + "; ".join(z.describe() for z in sc.inout.zones)
-                                    + "; zone particles' velocity and density imposed every interaction"
+                                    + "; zone particles' velocity and density imposed at the start of every step"
                                     + (" (ghost-node extrapolation, " + (
                                         "first order where det >= " + f"{sc.inout.determlimit:g})"
                                         if sc.inout.determlimit < 1e2 else "zeroth order)")
