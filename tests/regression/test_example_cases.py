@@ -13,7 +13,7 @@ from ..conftest import CASES
 EXPECTED = {"dambreak2d": 21001, "csm3": 699, "csm3_native": 625, "csm1_static": 699, "dambreak_fsi2d": 29001, "rollingtank_deep": 83248,
             "hydrostatic_plate": 85022, "hydrostatic_plate_gencase": 86079,
             "rollingtank_hanging": 50022, "turekhron_fsi2": 173400,
-            "cantilever3d": 1125, "csm3_3d": 3429}
+            "cantilever3d": 1125, "csm3_3d": 3429, "channel_inout2d": 1621}
 #: cases too large for the quick tier at their own dp: (dp, count) there; the full count in the
 #: validation tier
 LARGE = {"dambreak_fsi3d": ((0.004, 327696), 2503102)}

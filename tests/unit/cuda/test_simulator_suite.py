@@ -1,11 +1,15 @@
 """Runs tests/cuda_sim (the CUDA kernels in numba's simulator against the CPU backend) in a
-process of its own: the simulator must be on before numba.cuda is first imported, and this
-process compiles real PTX. The kernel-level files run in the quick tier; the whole small cases
-(tests/cuda_sim/test_backend.py, test_runner.py: minutes in the simulator) in the validation tier
-(tests/validation/cuda_simulator)."""
+process of its own: the simulator must be on before numba.cuda is first imported, and a quick-
+tier process compiles real PTX. Both parts are in the ``cudasim`` tier (``pytest -q -m
+cudasim``): the kernel-level files here (about 6 min on one core), the whole small cases in
+tests/validation/cuda_simulator (about 18 min). They were in the quick tier and pushed it past
+its 10 minutes (CI, 2026-12-25: 1,430 s). ``.ci/run`` runs tests/cuda_sim directly under
+``NUMBA_ENABLE_CUDASIM=1`` instead, in one process."""
 import os
 import subprocess
 import sys
+
+import pytest
 
 from tests.conftest import ROOT
 
@@ -20,5 +24,6 @@ def _suite(marker):
     return res.stdout
 
 
+@pytest.mark.cudasim
 def test_cuda_kernels_in_the_simulator():
     _suite("not validation")
