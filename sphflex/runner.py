@@ -312,6 +312,11 @@ def _finish(w, info, sim, t_start, t_loop, first_step_s, step_times, parts):
     info["time"] = sim.time
     info["parts"] = parts
     info["excluded"] = dict(sim.excluded)
+    inout = getattr(sim, "inout_state", None)
+    if inout:       # inlet/outlet zones: particles made, removed, released, converted; next id
+        info["inout"] = dict(inout, fluid_now=int(sim.nfluid), fluid_start=int(sim.nfluid0))
+    if getattr(sim, "scene", None) is not None and sim.scene.shifting:
+        info["shifting"] = {"mode": sim.scene.shifting, "max_shift_dp": float(sim.shift_max)}
     if getattr(sim, "coupled", False):
         total, steps = sim.substep_stats
         info["structure_substeps"] = {"setting": sim.substeps, "total": total,

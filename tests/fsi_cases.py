@@ -208,3 +208,121 @@ def dambreak_3d_ci(path, dp=0.004, height=0.048, tmax=0.2, tout=0.02):
     with open(path, "w") as f:
         f.write(text)
     return str(path)
+
+
+#: The inlet/outlet hard case: a jet from an inlet zone hitting a flexible plate head-on at four
+#: times the Turek-Hron FSI2 peak speed (6 m/s against 1.5), ramped up in 0.05 s. The physics of
+#: cases/turekhron_fsi2.xml (Symplectic, Wendland, laminar+SPS viscosity with its Visco 0.001,
+#: Molteni diffusion 0.1, shifting mode 3 with ShiftCoef -20, the beam's material:
+#: rho 10000, E 1.4 MPa, nu 0.4, hgfactor 0.1) in a channel 0.4 m high and 1.2 m long; the plate
+#: (0.03 m thick, 0.2 m high, 4 particles across at dp = 0.01) stands on the floor, which clamps it.
+INOUT_JET = """<?xml version="1.0" encoding="UTF-8" ?>
+<case>
+    <casedef>
+        <constantsdef>
+            <gravity x="0" y="0" z="0" />
+            <rhop0 value="1000" />
+            <rhopgradient value="1" />
+            <hswl value="0" auto="false" />
+            <gamma value="7" />
+            <speedsystem value="{u}" auto="false" />
+            <coefsound value="10" />
+            <speedsound value="0" auto="true" />
+            <coefh value="1.0" />
+            <cflnumber value="0.1" />
+        </constantsdef>
+        <mkconfig boundcount="240" fluidcount="10" />
+        <geometry>
+            <definition dp="{dp}">
+                <pointref x="0" y="0" z="0" />
+                <pointmin x="-0.2" y="0" z="-0.1" />
+                <pointmax x="1.4" y="0" z="0.5" />
+            </definition>
+            <commands>
+                <mainlist>
+                    <setdrawmode mode="full" />
+                    <setmkfluid mk="0" />
+                    <drawbox><boxfill>solid</boxfill><point x="0" y="-1" z="0" /><size x="1.2" y="2" z="0.4" /></drawbox>
+                    <setmkfluid mk="1" />
+                    <drawbox><boxfill>left</boxfill><point x="0" y="-1" z="0" /><size x="1.2" y="2" z="0.4" /></drawbox>
+                    <setmkfluid mk="2" />
+                    <drawbox><boxfill>right</boxfill><point x="0" y="-1" z="0" /><size x="1.2" y="2" z="0.4" /></drawbox>
+                    <setmkbound mk="0" />
+                    <drawbox><boxfill>top | bottom</boxfill><point x="-0.1" y="-1" z="0" /><size x="1.4" y="2" z="0.4" />
+                        <layers vdp="0,1,2" /></drawbox>
+                    <setmkbound mk="1" />
+                    <drawbox><boxfill>solid</boxfill><point x="0.6" y="-1" z="{dp}" /><size x="{thick}" y="2" z="0.2" /></drawbox>
+                </mainlist>
+            </commands>
+        </geometry>
+        <motion>
+            <objreal ref="1"><begin mov="1" start="0" /><mvnull id="1" /></objreal>
+        </motion>
+    </casedef>
+    <execution>
+        <special>
+            <inout>
+                <determlimit value="1e-3" />
+                <extrapolatemode value="3" />
+                <inoutzone>
+                    <refilling value="0" />
+                    <inputtreatment value="2" />
+                    <layers value="4" />
+                    <zone2d><particles mkfluid="1" direction="right" /></zone2d>
+                    <imposevelocity mode="1">
+                        <velocitytimes3>
+                            <timevalue time="0" v="0" v2="0" v3="0" z="0" z2="0.2" z3="0.4" />
+                            <timevalue time="0.05" v="0" v2="{u}" v3="0" z="0" z2="0.2" z3="0.4" />
+                            <timevalue time="10" v="0" v2="{u}" v3="0" z="0" z2="0.2" z3="0.4" />
+                        </velocitytimes3>
+                    </imposevelocity>
+                    <imposerhop mode="2" />
+                </inoutzone>
+                <inoutzone>
+                    <refilling value="2" />
+                    <inputtreatment value="1" />
+                    <layers value="4" />
+                    <zone2d><particles mkfluid="2" direction="left" /></zone2d>
+                    <imposevelocity mode="2" />
+                    <imposerhop mode="0" />
+                </inoutzone>
+            </inout>
+            <probes><probe name="tip" everysteps="20"><point x="0.6" y="0" z="0.2" /></probe></probes>
+            <flexstrucs>
+                <flexstrucbody mkbound="1" mkclamp="0">
+                    <density value="10000" />
+                    <youngmod value="1.4e6" />
+                    <poissratio value="0.4" />
+                    <constitmodel value="1" />
+                    <hgfactor value="0.1" />
+                </flexstrucbody>
+            </flexstrucs>
+        </special>
+        <parameters>
+            <parameter key="StepAlgorithm" value="2" />
+            <parameter key="Kernel" value="2" />
+            <parameter key="ViscoTreatment" value="2" />
+            <parameter key="Visco" value="0.001" />
+            <parameter key="DensityDT" value="1" />
+            <parameter key="DensityDTvalue" value="0.1" />
+            <parameter key="Shifting" value="3" />
+            <parameter key="ShiftCoef" value="-20" />
+            <parameter key="CoefDtMin" value="0.001" />
+            <parameter key="DtAllParticles" value="1" />
+            <parameter key="TimeMax" value="{tmax}" />
+            <parameter key="TimeOut" value="{tout}" />
+            <simulationdomain>
+                <posmin x="default - 5%" y="default" z="default - 5%" />
+                <posmax x="default + 5%" y="default" z="default + 5%" />
+            </simulationdomain>
+        </parameters>
+    </execution>
+</case>
+"""
+
+
+def inout_jet(path, dp=0.01, u=6.0, tmax=0.3, tout=0.02):
+    """Write the inlet-jet hard case (:data:`INOUT_JET`) to ``path``."""
+    with open(path, "w") as f:
+        f.write(INOUT_JET.format(dp=dp, u=u, thick=3 * dp, tmax=tmax, tout=tout))
+    return str(path)
