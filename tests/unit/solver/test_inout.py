@@ -109,3 +109,26 @@ def test_resume_bit_for_bit(tmp_path, scheme):
 
 # the Poiseuille channel's flux and profile (the quick version of the validation): with and
 # without shifting in test_shifting.py
+
+
+def test_gauges_and_probes_work_with_zones(tmp_path):
+    """A velocity gauge at the channel's centre reads the parabola's peak, and a force gauge on the
+    wall runs, while the zones make and remove particles (20 across, to t = 2.5 s)."""
+    text = open(CHANNEL).read()
+    gauges = """<gauges><default><output value="true" /><computedt value="0.05" /><outputdt value="0.05" /></default>
+        <velocity name="centre"><point x="1.5" y="0" z="0.5" /></velocity>
+        <force name="wall"><target mkbound="0" /></force></gauges>
+        <inout>"""
+    xml = tmp_path / "chan.xml"
+    xml.write_text(text.replace("<inout>", gauges, 1))
+    out = tmp_path / "run"
+    from sphflex.runner import run
+
+    info = run(open_case(str(xml), dp=0.05), str(out), tmax=2.5, tout=0.5, vtk=False, echo=lambda s: None)
+    assert info["status"] == "finished" and info["inout"]["created"] > 0
+    g = np.genfromtxt(out / "GaugesVel_centre.csv", delimiter=";", names=True)
+    late = g[g[g.dtype.names[0]] > 2.0]
+    assert len(late) > 5
+    ux = late[[n for n in g.dtype.names if n.lower().startswith("velx")][0]]
+    np.testing.assert_allclose(ux, 1.0, atol=0.05)
+    assert os.path.exists(out / "GaugesForce_wall.csv")
