@@ -29,6 +29,38 @@ from .interactions import _ranges, _shape
 from .physics import cpu as phys
 
 
+@njit(inline="always")
+def _pad(buf, n, npad, px, py, pz, zero):
+    """Candidates ``n .. npad`` of a cell buffer: still particles 100 h away with no volume."""
+    for k in range(n, npad):
+        buf[0, k] = px
+        buf[1, k] = py
+        buf[2, k] = pz
+        buf[3, k] = zero
+
+
+@njit(inline="always")
+def _buffer_sums(KER, DIM, xi, yi, zi, buf, n, C):
+    """``sum shape * (V dx, V dy, V dz, -V r^2)`` of particle ``(xi, yi, zi)`` over the first
+    ``n`` candidates of a cell buffer (rows x, y, z, V); contiguous and branch-free."""
+    zero = C.one - C.one
+    gx = zero
+    gy = zero
+    gz = zero
+    dv = zero
+    for k in range(n):
+        dx = xi - buf[0, k]
+        dy = zero if DIM == 2 else yi - buf[1, k]
+        dz = zi - buf[2, k]
+        rr2 = dx * dx + dy * dy + dz * dz
+        a, b, cc, d = phys.shift_concentration_terms(dx, dy, dz, rr2, _shape(KER, rr2, C), buf[3, k])
+        gx += a
+        gy += b
+        gz += cc
+        dv += d
+    return gx, gy, gz, dv
+
+
 @njit(parallel=True)
 def concentration(KER, DIM, BOUND, VW, fpos, frho, fcellstart, focc, bpos, brho, bcellstart, bmask,
                   ncx, ncy, ncz, R, C, bufs, bufb, grad, divr):
@@ -79,45 +111,19 @@ def concentration(KER, DIM, BOUND, VW, fpos, frho, fcellstart, focc, bpos, brho,
         vw = np.uint64(VW)
         nfp = (nf + vw - np.uint64(1)) // vw * vw
         nbp = (nb + vw - np.uint64(1)) // vw * vw
-        for k in range(nf, nfp):
-            buf[0, k] = px
-            buf[1, k] = fpos[i0, 1]
-            buf[2, k] = fpos[i0, 2]
-            buf[3, k] = zero
-        for k in range(nb, nbp):
-            bb[0, k] = px
-            bb[1, k] = fpos[i0, 1]
-            bb[2, k] = fpos[i0, 2]
-            bb[3, k] = zero
+        _pad(buf, nf, nfp, px, fpos[i0, 1], fpos[i0, 2], zero)
+        _pad(bb, nb, nbp, px, fpos[i0, 1], fpos[i0, 2], zero)
         for i in range(fcellstart[c], fcellstart[c + 1]):
             xi = fpos[i, 0]
             yi = fpos[i, 1]
             zi = fpos[i, 2]
-            gx = zero
-            gy = zero
-            gz = zero
-            dv = zero
-            for k in range(nfp):
-                dx = xi - buf[0, k]
-                dy = zero if DIM == 2 else yi - buf[1, k]
-                dz = zi - buf[2, k]
-                rr2 = dx * dx + dy * dy + dz * dz
-                a, b, cc, d = phys.shift_concentration_terms(dx, dy, dz, rr2, _shape(KER, rr2, C), buf[3, k])
-                gx += a
-                gy += b
-                gz += cc
-                dv += d
+            gx, gy, gz, dv = _buffer_sums(KER, DIM, xi, yi, zi, buf, nfp, C)
             if BOUND > 0:
-                for k in range(nbp):
-                    dx = xi - bb[0, k]
-                    dy = zero if DIM == 2 else yi - bb[1, k]
-                    dz = zi - bb[2, k]
-                    rr2 = dx * dx + dy * dy + dz * dz
-                    a, b, cc, d = phys.shift_concentration_terms(dx, dy, dz, rr2, _shape(KER, rr2, C), bb[3, k])
-                    gx += a
-                    gy += b
-                    gz += cc
-                    dv += d
+                bx, by, bz, bd = _buffer_sums(KER, DIM, xi, yi, zi, bb, nbp, C)
+                gx += bx
+                gy += by
+                gz += bz
+                dv += bd
             grad[i, 0] = gx * C.bfac
             grad[i, 1] = gy * C.bfac
             grad[i, 2] = gz * C.bfac
