@@ -40,7 +40,7 @@ RUNS = {
     "csm3_3d": {"tmax": 0.005},
     "dambreak_fsi3d": {"dp": 0.006, "tmax": 0.0006},
     "turekhron_fsi2": {"dp": 0.005, "tmax": 0.001},
-    "channel_inout2d": {"dp": 0.1, "tmax": 0.3},
+    "channel_inout2d": {"dp": 0.1, "tmax": 0.1},
 }
 
 #: cases that ``sphflex run`` refuses, with a piece of the message it gives

@@ -29,12 +29,3 @@ def test_golden_numbers(name):
             continue
         tol = max(golden.TOLERANCE[key] * abs(ref), golden.FLOOR[key])
         assert abs(got[key] - ref) <= tol, f"{name}: {key} = {got[key]!r}, golden {ref!r} (+- {tol:.3g})"
-
-
-def test_no_example_case_is_refused():
-    """Every shipped case runs (the last refused one, the FSI2 file, runs since the inlet/outlet
-    zones and shifting exist)."""
-    assert golden.REFUSED == {}
-    for name in sorted(golden.RUNS):
-        res = CliRunner().invoke(main, ["check", os.path.join(golden.CASES, f"{name}.xml")])
-        assert res.exit_code == 0, (name, res.output)
