@@ -19,11 +19,22 @@ pytestmark = pytest.mark.validation
 
 
 def test_channel_40_across(tmp_path):
-    case = open_case(os.path.join(CASES, "channel_inout2d.xml"), dp=0.025)
+    """Started from the steady state (the parabola everywhere, the inlet at full speed from
+    t = 0) so that 2 s of flow (two thirds of a flow-through) test what the zones keep up, not
+    how the channel develops (that is the quick tier's 20-across run, from rest)."""
+    text = open(os.path.join(CASES, "channel_inout2d.xml")).read()
+    ramp = '<timevalue time="0.0" v="0" v2="0.0" v3="0.0"'
+    assert ramp in text
+    xml = tmp_path / "steady.xml"
+    xml.write_text(text.replace(ramp, '<timevalue time="0.0" v="0" v2="1.0" v3="0.0"'))
+    case = open_case(str(xml), dp=0.025)
+    ps = case.particles
+    fl = ps.type == 3
+    ps.vel[fl, 0] = ch.poiseuille(ps.pos[fl, 2], 1.0, 0.0, 1.0)
     out = str(tmp_path / "r40")
-    info = run(case, out, tmax=4.0, tout=0.25, vtk=False, echo=lambda s: None)
+    info = run(case, out, tmax=2.0, tout=0.1, vtk=False, echo=lambda s: None)
     assert info["status"] == "finished"
-    res = ch.channel_errors(out, t_from=3.0)
+    res = ch.channel_errors(out, t_from=1.0)
     assert abs(res["flux_error"]) < 0.02, res
     assert res["core_error"] < 0.03, res
     lo, hi = res["zone_band_ratio"]
