@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from sphflex.solver.physics import cpu, density_diffusion, eos, kernels, sps, tlsph, viscosity
+from sphflex.solver.physics import cpu, density_diffusion, eos, kernels, shifting, sps, tlsph, viscosity
 from sphflex.solver.physics.kernels import CUBIC, WENDLAND, kernel_constants
 
 
@@ -60,6 +60,12 @@ def test_fourtakas_series_matches_pow():
         assert -d / 2 == pytest.approx(exact, rel=1e-9)
 
 
+def test_shifting_pair_term():
+    """One pair's share of grad C and div r: V F r_ab and -V F |r_ab|^2."""
+    a, b, c, d = shifting.concentration_terms(0.3, 0.0, -0.4, 0.25, -2.0, 0.5)
+    assert (a, b, c, d) == pytest.approx((-0.3, 0.0, 0.4, 0.25))
+
+
 def test_tait_and_laminar_values():
     assert eos.tait_pressure(1010.0, 1e5, 1e-3, 7.0, 1.0) == pytest.approx(1e5 * (1.01 ** 7 - 1))
     # k = m 4 nu (r . gradW) / ((rho_a + rho_b) (r^2 + eta^2))
@@ -76,7 +82,7 @@ PHYSICS = [
     (density_diffusion.molteni, 6), (density_diffusion.fourtakas, 11), (sps.sps_tau, 10),
     (tlsph.svk_pk2, 11), (tlsph.pk1, 15), (tlsph.strain_energy_density, 4), (tlsph.hourglass_factor, 12),
     (tlsph.von_mises, 6), (kernels.wendland_shape, 2), (kernels.cubic_shape, 2), (viscosity.artificial_unit, 3),
-    (density_diffusion.fourtakas_psi, 7),
+    (density_diffusion.fourtakas_psi, 7), (shifting.concentration_terms, 6),
 ]
 
 
