@@ -132,3 +132,55 @@ def test_gauges_and_probes_work_with_zones(tmp_path):
     ux = late[[n for n in g.dtype.names if n.lower().startswith("velx")][0]]
     np.testing.assert_allclose(ux, 1.0, atol=0.05)
     assert os.path.exists(out / "GaugesForce_wall.csv")
+
+
+CHANNEL_3D = """<?xml version="1.0" encoding="UTF-8" ?>
+<case><casedef>
+<constantsdef><gravity x="0" y="0" z="0" /><rhop0 value="1000" /><gamma value="7" />
+<speedsystem value="1" auto="false" /><coefsound value="20" /><speedsound value="0" auto="true" />
+<coefh value="1.0" /><cflnumber value="0.2" /><hswl value="0" auto="false" /></constantsdef>
+<mkconfig boundcount="240" fluidcount="10" />
+<geometry><definition dp="0.05"><pointmin x="-0.5" y="-0.3" z="-0.3" /><pointmax x="1.5" y="0.7" z="0.7" /></definition>
+<commands><mainlist>
+<setmkfluid mk="0" /><drawbox><boxfill>solid</boxfill><point x="0" y="0" z="0" /><size x="1" y="0.4" z="0.4" /></drawbox>
+<setmkfluid mk="1" /><drawbox><boxfill>left</boxfill><point x="0" y="0" z="0" /><size x="1" y="0.4" z="0.4" /></drawbox>
+<setmkfluid mk="2" /><drawbox><boxfill>right</boxfill><point x="0" y="0" z="0" /><size x="1" y="0.4" z="0.4" /></drawbox>
+<setmkbound mk="0" /><drawbox><boxfill>top | bottom | front | back</boxfill><point x="-0.4" y="0" z="0" />
+<size x="1.8" y="0.4" z="0.4" /><layers vdp="0,1,2" /></drawbox>
+</mainlist></commands></geometry></casedef>
+<execution><special><inout><determlimit value="1e-3" />
+<inoutzone><refilling value="0" /><inputtreatment value="2" /><layers value="4" />
+<zone3d><particles mkfluid="1" direction="right" /></zone3d>
+<imposevelocity mode="0"><velocity v="0.5" /></imposevelocity><imposerhop mode="2" /></inoutzone>
+<inoutzone><refilling value="2" /><inputtreatment value="1" /><layers value="4" />
+<zone3d><particles mkfluid="2" direction="left" /></zone3d>
+<imposevelocity mode="2" /><imposerhop mode="0" /></inoutzone>
+</inout></special>
+<parameters><parameter key="StepAlgorithm" value="2" /><parameter key="Kernel" value="2" />
+<parameter key="ViscoTreatment" value="2" /><parameter key="Visco" value="0.01" />
+<parameter key="DensityDT" value="1" /><parameter key="DensityDTvalue" value="0.1" />
+<parameter key="TimeMax" value="0.4" /><parameter key="TimeOut" value="0.1" /></parameters></execution></case>"""
+
+
+def test_zones_in_3d(tmp_path):
+    """A square duct in 3-D, a uniform inlet (velocity 0.5 m/s) and an extrapolated outlet: the
+    zones' layers are made, particles are released, converted and removed, the counts add up and
+    the flow through the middle is the inlet's (0.4 s, 7 x 7 columns)."""
+    xml = tmp_path / "duct.xml"
+    xml.write_text(CHANNEL_3D)
+    case = open_case(str(xml))
+    sim = Simulation(case, threads=1)
+    f = sim.backend.fluid
+    io = sim.backend.inout
+    assert [len(z.seeds) for z in io.io.zones] == [49, 49]
+    n0 = f.n
+    sim.advance(0.4)
+    c = io.counts
+    assert c["released"] > 0 and c["created"] > 0 and c["converted"] > 0
+    assert f.n == n0 + c["created"] - c["removed_back"] - c["removed_input"] - sim.excluded["pos"] \
+        - sim.excluded["rho"]
+    assert len(np.unique(f.id)) == f.n
+    inlet = f.zone == 0
+    np.testing.assert_allclose(f.vel[inlet], np.tile([0.5, 0, 0], (inlet.sum(), 1)), atol=1e-12)
+    mid = (f.zone < 0) & (np.abs(f.pos[:, 0] - 0.5) < 0.1)
+    assert 0.35 < np.mean(f.vel[mid, 0]) < 0.65
