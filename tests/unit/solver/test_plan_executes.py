@@ -11,9 +11,10 @@ from sphflex.solver.simulation import Simulation
 from ...conftest import CASES, sphflex
 
 # (case file, dp): a fluid with gauges (Verlet), a coupled plate (symplectic, sub-stepped),
-# a rolling tank (prescribed motion, a coupled beam on a moving clamp), a structure alone
+# a rolling tank (prescribed motion, a coupled beam on a moving clamp), a structure alone, FSI2
+# (inlet/outlet zones, shifting, a coupled beam)
 PLANS = [("dambreak2d.xml", 0.05), ("hydrostatic_plate_gencase.xml", None), ("rollingtank_hanging.xml", 0.004),
-         ("csm3.xml", None)]
+         ("csm3.xml", None), ("turekhron_fsi2.xml", 0.01)]
 
 
 @pytest.mark.parametrize("name,dp", PLANS, ids=[p[0] for p in PLANS])
@@ -35,5 +36,10 @@ def test_printed_plan_is_the_executed_plan(name, dp):
 
 
 def test_absent_effects_are_not_in_the_interaction():
-    sc = Simulation(load_case(os.path.join(CASES, "dambreak2d.xml"), dp=0.05)).scene
+    sim = Simulation(load_case(os.path.join(CASES, "dambreak2d.xml"), dp=0.05))
+    sc = sim.scene
     assert [c for _, c in sc.interaction] == ["sort_fluid", "fluid_forces", "boundary_density"]
+    # no zones, no shifting: none of their state exists
+    assert sc.inout is None and not sc.shifting and sim.backend.inout is None
+    assert not sim.backend.fluid.has("zone") and not sim.backend.fluid.has("shiftgrad")
+    assert sim.backend.fluid.capacity is None
