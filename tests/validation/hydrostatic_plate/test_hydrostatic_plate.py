@@ -4,7 +4,8 @@ cases/hydrostatic_plate.xml with the sizes of ``tests/fsi_cases.HYDRO_CI`` at 10
 layers across the plate (dp = T/10), second-order deformation gradient: the mid-span,
 mid-thickness deflection averaged over whole oscillation periods after the first is compared
 with the Euler-Bernoulli clamped-clamped value for the nu (0.3, plane strain) and plate extent
-used, with and without density diffusion: within 5 % (the issue's tolerance; O'Connor & Rogers
+used, with density diffusion (validation tier) and without it (``-m extended``, by hand: the
+validation tier has no room for both): within 5 % (the issue's tolerance; O'Connor & Rogers
 report 9 % at this resolution). Plane-strain elasticity itself gives 2.96 % more than
 Euler-Bernoulli for this thick plate (shear deformation and end compliance;
 benchmarks/plate_fe_reference.py), so the margin left to the discretisation is about 2 %. The
@@ -24,7 +25,10 @@ from ...fsi_cases import HYDRO_CI, hydro_vars, hydrostatic_plate, mid_deflection
 TMAX = 0.21
 
 
-@pytest.fixture(scope="module", params=[2, 0], ids=["fourtakas", "no_ddt"])
+#: with Fourtakas diffusion in the validation tier; without it (a 6-minute run) in the extended
+#: tier (``pytest -m extended``, by hand): the validation tier has no room for both
+@pytest.fixture(scope="module", params=[pytest.param(2, marks=pytest.mark.validation),
+                                        pytest.param(0, marks=pytest.mark.extended)], ids=["fourtakas", "no_ddt"])
 def plate_run(request, tmp_path_factory):
     d = tmp_path_factory.mktemp(f"hydro{request.param}")
     xml = hydrostatic_plate(d / "hydro_Def.xml")
@@ -36,7 +40,6 @@ def plate_run(request, tmp_path_factory):
     return d / "run", case, info
 
 
-@pytest.mark.validation
 def test_mid_span_deflection_within_5_percent(plate_run):
     out, case, info = plate_run
     w, periods = mid_deflection(out)
@@ -48,7 +51,6 @@ def test_mid_span_deflection_within_5_percent(plate_run):
     assert abs(err) < 0.05
 
 
-@pytest.mark.validation
 def test_coupling_is_sound(plate_run):
     out, case, info = plate_run
     assert info["excluded"] == {"pos": 0, "rho": 0}
@@ -76,7 +78,6 @@ def test_coupling_is_sound(plate_run):
     assert abs(-fz / weight - 1) < 0.03
 
 
-@pytest.mark.validation
 def test_post_forces_match_the_run_time_probe(plate_run):
     """``sphflex post forces`` on the snapshots gives the force the run-time probe recorded at the
     same instant (same function; artificial viscosity, no SPS part missing)."""

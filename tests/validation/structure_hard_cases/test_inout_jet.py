@@ -23,7 +23,7 @@ pytestmark = pytest.mark.validation
 
 
 def test_inlet_jet_on_a_flexible_plate(tmp_path):
-    xml = inout_jet(tmp_path / "jet.xml", tmax=0.15, tout=0.015)     # the impact peaks at 0.09 s
+    xml = inout_jet(tmp_path / "jet.xml", tmax=0.12, tout=0.012)     # the impact peaks at 0.09 s
     text = open(xml).read().replace('youngmod value="1.4e6"', 'youngmod value="1.4e7"')
     open(xml, "w").write(text)
     out = tmp_path / "run"
