@@ -1,6 +1,7 @@
 """Turek & Hron CSM3: DualSPHysics' own case file, unmodified, at its resolution (4 particles
 across the beam), for 10 s, with a run-time probe at point A; with sphflex's default structure
-settings (second-order gradient, the drawn body) and with DualSPHysics' model (<gradient value="1"/>).
+settings (second-order gradient, the drawn body; validation tier) and with DualSPHysics' model
+(<gradient value="1"/>; ``-m extended``, by hand: the validation tier has no room for both).
 
 Against TH06 (REFERENCE_DATA.md section 2): default settings: uy mean and amplitude within 3 %,
 ux within 8 %, frequency (zero crossings, 1.0941 Hz) within 1.5 % (issue 23's target); DualSPHysics'
@@ -37,7 +38,10 @@ def _case(d, model, dp=None):
     return open_case(str(path), dp=dp)
 
 
-@pytest.fixture(scope="module", params=["default", "dualsphysics"])
+#: sphflex's default settings in the validation tier; DualSPHysics' model (84 s) in the extended
+#: tier (``pytest -m extended``, by hand): the validation tier has no room for both
+@pytest.fixture(scope="module", params=[pytest.param("default", marks=pytest.mark.validation),
+                                        pytest.param("dualsphysics", marks=pytest.mark.extended)])
 def csm3_run(request, tmp_path_factory):
     d = tmp_path_factory.mktemp(f"csm3_{request.param}")
     case = _case(d, request.param)
@@ -52,7 +56,6 @@ def signals(out):
     return p["time_s"], p["ux_0_m"], p["uz_0_m"]     # the 2-D case lies in x-z: Turek's uy is our uz
 
 
-@pytest.mark.validation
 @pytest.mark.slow
 def test_tip_displacement_against_turek_hron(csm3_run):
     out, model = csm3_run
@@ -94,7 +97,6 @@ def test_eight_across_with_default_settings_meets_the_target(tmp_path):
     assert freq == pytest.approx(rfreq, rel=0.015)
 
 
-@pytest.mark.validation
 @pytest.mark.slow
 def test_ten_seconds_stay_stable(csm3_run):
     out, model = csm3_run
