@@ -11,6 +11,17 @@ SHARED = os.path.join(os.path.dirname(ROOT), "shared")
 CASES = os.path.join(ROOT, "cases")
 
 
+def weightless_head(coefsound):
+    """The start of a case without gravity (speed of sound ``coefsound`` m/s, rhop0 1000, CFL 0.2):
+    ``<?xml ...><case><casedef>`` with its constants and mkconfig, for the small cases of tests."""
+    return ('<?xml version="1.0" encoding="UTF-8" ?>\n<case><casedef>\n'
+            '<constantsdef><gravity x="0" y="0" z="0" /><rhop0 value="1000" /><gamma value="7" />\n'
+            f'<speedsystem value="1" auto="false" /><coefsound value="{coefsound}" />'
+            '<speedsound value="0" auto="true" />\n'
+            '<coefh value="1.0" /><cflnumber value="0.2" /><hswl value="0" auto="false" /></constantsdef>\n'
+            '<mkconfig boundcount="240" fluidcount="10" />\n')
+
+
 def sphflex(*args):
     """Run the ``sphflex`` command in-process (click's test runner); returns its result."""
     from click.testing import CliRunner

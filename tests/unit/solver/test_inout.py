@@ -12,7 +12,7 @@ from sphflex.post import channel as ch
 from sphflex.runner import open_case
 from sphflex.solver.simulation import Simulation
 
-from ...conftest import CASES
+from ...conftest import CASES, weightless_head
 from ..io.test_resume import resumed, same_run
 
 CHANNEL = os.path.join(CASES, "channel_inout2d.xml")
@@ -134,13 +134,7 @@ def test_gauges_and_probes_work_with_zones(tmp_path):
     assert os.path.exists(out / "GaugesForce_wall.csv")
 
 
-CHANNEL_3D = """<?xml version="1.0" encoding="UTF-8" ?>
-<case><casedef>
-<constantsdef><gravity x="0" y="0" z="0" /><rhop0 value="1000" /><gamma value="7" />
-<speedsystem value="1" auto="false" /><coefsound value="20" /><speedsound value="0" auto="true" />
-<coefh value="1.0" /><cflnumber value="0.2" /><hswl value="0" auto="false" /></constantsdef>
-<mkconfig boundcount="240" fluidcount="10" />
-<geometry><definition dp="0.05"><pointmin x="-0.5" y="-0.3" z="-0.3" /><pointmax x="1.5" y="0.7" z="0.7" /></definition>
+CHANNEL_3D = weightless_head(20) + """<geometry><definition dp="0.05"><pointmin x="-0.5" y="-0.3" z="-0.3" /><pointmax x="1.5" y="0.7" z="0.7" /></definition>
 <commands><mainlist>
 <setmkfluid mk="0" /><drawbox><boxfill>solid</boxfill><point x="0" y="0" z="0" /><size x="1" y="0.4" z="0.4" /></drawbox>
 <setmkfluid mk="1" /><drawbox><boxfill>left</boxfill><point x="0" y="0" z="0" /><size x="1" y="0.4" z="0.4" /></drawbox>

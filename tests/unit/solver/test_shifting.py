@@ -13,15 +13,9 @@ from sphflex.post import channel as ch
 from sphflex.runner import open_case, run
 from sphflex.solver.simulation import Simulation
 
-from ...conftest import CASES
+from ...conftest import CASES, weightless_head
 
-BOX = """<?xml version="1.0" encoding="UTF-8" ?>
-<case><casedef>
-<constantsdef><gravity x="0" y="0" z="0" /><rhop0 value="1000" /><gamma value="7" />
-<speedsystem value="1" auto="false" /><coefsound value="10" /><speedsound value="0" auto="true" />
-<coefh value="1.0" /><cflnumber value="0.2" /><hswl value="0" auto="false" /></constantsdef>
-<mkconfig boundcount="240" fluidcount="10" />
-<geometry><definition dp="0.05"><pointmin x="-0.5" y="0" z="-0.5" /><pointmax x="1.5" y="0" z="1.5" /></definition>
+BOX = weightless_head(10) + """<geometry><definition dp="0.05"><pointmin x="-0.5" y="0" z="-0.5" /><pointmax x="1.5" y="0" z="1.5" /></definition>
 <commands><mainlist>
 <setmkfluid mk="0" /><drawbox><boxfill>solid</boxfill><point x="0" y="-1" z="0" /><size x="1" y="2" z="1" /></drawbox>
 </mainlist></commands></geometry></casedef>
