@@ -54,7 +54,8 @@ def _read(path):
         return float(f.attrs["time"]), float(f.attrs["dp"]), snap
 
 
-def channel_errors(run_dir, t_from, umax=1.0, z0=0.0, z1=1.0, length=3.0, x_profile=None, sections=None):
+def channel_errors(run_dir, t_from, umax=1.0, z0=0.0, z1=1.0, length=3.0, x_profile=None, sections=None,
+                   frames=None):
     """Flux and profile errors of a channel run (``cases/channel_inout2d.xml`` by default:
     ``H = z1 - z0``, the inlet at x = 0, the outlet at ``length``), averaged over the snapshots
     from ``t_from`` on.
@@ -69,6 +70,10 @@ def channel_errors(run_dir, t_from, umax=1.0, z0=0.0, z1=1.0, length=3.0, x_prof
       next to a zone moves it away from 1); ``min_distance``: the closest two fluid particles
       there, in dp; ``min_count_ratio``: fewest fluid particles in the channel against the first
       snapshot; ``lost``: excluded particles (run.json).
+
+    ``frames``: instead of the run's HDF5 snapshots, an iterable of ``(time, dp, snap)`` with
+    ``snap`` a dict of ``pos``, ``vel``, ``rho``, ``mass``, ``type`` (and ``zone``) arrays: another
+    code's output (``benchmarks/channel_dualsphysics.py`` reads DualSPHysics' CSV parts so).
     """
     import json
     import os
@@ -83,8 +88,9 @@ def channel_errors(run_dir, t_from, umax=1.0, z0=0.0, z1=1.0, length=3.0, x_prof
     q_in = 2.0 / 3.0 * umax * height
     fluxes, profs, counts, bands, dmin = [], [], [], [], np.inf
     zc = None
-    for path in snapshots(run_dir):
-        t, dp, snap = _read(path)
+    if frames is None:
+        frames = (_read(path) for path in snapshots(run_dir))
+    for t, dp, snap in frames:
         inside = (snap["type"] == TYPE_FLUID) & (snap["pos"][:, 0] > 0) & (snap["pos"][:, 0] < length)
         if "zone" in snap:
             inside &= snap["zone"] < 0
@@ -113,8 +119,8 @@ def channel_errors(run_dir, t_from, umax=1.0, z0=0.0, z1=1.0, length=3.0, x_prof
     core = np.abs(zc - 0.5 * (z0 + z1)) < 0.25 * height
     mid = int(np.argmin(np.abs(zc - 0.5 * (z0 + z1))))
     info = {}
-    rj = os.path.join(run_dir, "run.json")
-    if os.path.exists(rj):
+    rj = os.path.join(run_dir, "run.json") if run_dir else ""
+    if rj and os.path.exists(rj):
         info = json.load(open(rj))
     exc = info.get("excluded", {})
     return {"flux": q, "flux_in": q_in, "flux_error": q / q_in - 1.0,

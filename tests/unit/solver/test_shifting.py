@@ -153,3 +153,14 @@ def test_shifting_reduces_disorder_and_keeps_the_flow(channels):
     # measured at 20 across: std of the nearest-neighbour distance 0.0087 dp -> 0.0015 dp
     assert s1 < 0.5 * s0, (s0, s1)
     assert m1 >= m0
+
+
+def test_channel_errors_of_frames_are_those_of_the_run(channels):
+    """``frames=`` (another code's output, e.g. DualSPHysics' CSV parts) measures as the run's own
+    snapshots do."""
+    from sphflex.post.measure import snapshots
+
+    own = ch.channel_errors(channels[0], t_from=3.0)
+    given = ch.channel_errors(None, t_from=3.0, frames=(ch._read(p) for p in snapshots(channels[0])))
+    for key in ("flux_error", "core_error", "centre_error", "zone_band_ratio", "min_distance", "samples"):
+        assert given[key] == own[key], key
