@@ -69,6 +69,13 @@ def run_dsph(gencase, dsph, d, dp, tmax, tout, threads):
     src = open(os.path.join(ROOT, "cases", "channel_inout2d.xml")).read()
     src, n = re.subn(r'<definition dp="[^"]+"', f'<definition dp="{dp!r}"', src)
     assert n == 1
+    # GenCase v5.0 leaves "#expressions" in <execution> unevaluated (DualSPHysics' solver then
+    # refuses them): give it their values, from the file's own <newvarcte> constants
+    names = dict((k, float(v)) for k, v in re.findall(r'(\w+)="([-0-9.eE+]+)"',
+                                                      " ".join(re.findall(r"<newvarcte([^>]*)>", src))))
+    head, sep, tail = src.partition("<execution>")
+    tail = re.sub(r'"#([^"]+)"', lambda m: f'"{eval(m.group(1), {"__builtins__": {}}, names)!r}"', tail)
+    src = head + sep + tail
     with open(os.path.join(d, "Channel_Def.xml"), "w") as fh:
         fh.write(src)
     out = os.path.join(d, "out")

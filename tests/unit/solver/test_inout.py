@@ -178,3 +178,35 @@ def test_zones_in_3d(tmp_path):
     np.testing.assert_allclose(f.vel[inlet], np.tile([0.5, 0, 0], (inlet.sum(), 1)), atol=1e-12)
     mid = (f.zone < 0) & (np.abs(f.pos[:, 0] - 0.5) < 0.1)
     assert 0.35 < np.mean(f.vel[mid, 0]) < 0.65
+
+
+def test_ghost_node_extrapolation_is_exact_for_linear_fields(coarse):
+    """First order (determlimit 1e-3): with the fluid's density and velocity linear in x and z,
+    a zone particle takes the field's value at its own position (the ghost node's value plus
+    the gradient times the offset; a sign error there would not show in a uniform channel).
+    Zeroth order (determlimit 1e+3) gives the Shepard mean at the ghost node instead."""
+    case = open_case(CHANNEL, dp=0.05)
+    sim = Simulation(case)
+    b = sim.backend
+    f, io = b.fluid, b.inout
+    rho = lambda x, z: 1000.0 + 2.0 * x + 3.0 * z          # noqa: E731
+    ux = lambda x, z: 1.0 + 0.5 * x + 0.2 * z               # noqa: E731
+    uz = lambda x, z: 0.1 * x - 0.3 * z                     # noqa: E731
+    fl = f.zone < 0
+    x, z = f.pos[fl, 0].astype(float), f.pos[fl, 2].astype(float)
+    f.rho[fl], f.vel[fl, 0], f.vel[fl, 2] = rho(x, z), ux(x, z), uz(x, z)
+    for zone in io.io.zones:                 # both extrapolated, to test the two sides at once
+        zone.vel_mode = zone.rhop_mode = 2
+    io.vmode[:] = 2
+    io.rmode[:] = 2
+    b.sort_fluid(0.0)
+    f, io = b.fluid, b.inout                 # the sort may reorder the group in place
+    b.inout_impose(0.0)
+    zrows = np.nonzero(f.zone >= 0)[0]
+    xz, zz = f.pos[zrows, 0].astype(float), f.pos[zrows, 2].astype(float)
+    # rows whose ghost node has the full kernel support inside the fluid (away from the walls)
+    inner = (zz > 0.15) & (zz < 0.85)
+    assert inner.sum() > 40
+    np.testing.assert_allclose(f.rho[zrows][inner], rho(xz, zz)[inner], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(f.vel[zrows, 0][inner], ux(xz, zz)[inner], rtol=0, atol=1e-8)
+    np.testing.assert_allclose(f.vel[zrows, 2][inner], uz(xz, zz)[inner], rtol=0, atol=1e-8)
