@@ -107,9 +107,12 @@ is the inlet's parabola everywhere. Run to t = {a.tmax:g} s, measured over t = {
 - Zones: the number of fluid particles in the 4-dp band ahead of each zone's interface against
   the lattice's (a void or a clump there moves it away from 1), and the closest pair there.
 - The targets of the issue: flux within 2 % of the inflow and the core within 3 % at 40 across.
-- DualSPHysics v5.4 with DBC walls on such a channel at 20 across, as the issue reports it (not
-  re-measured here): 23-26 % slow at the centre against the parabola, about 11 % less flux than
-  the inlet imposes.
+- DualSPHysics v5.4 on this same file, measured the same way: the next section
+  (`benchmarks/channel_dualsphysics.py`). The issue that asked for this validation reported, for
+  DualSPHysics with DBC walls on "such a channel" at 20 across, 23-26 % slow at the centre and
+  about 11 % less flux; on this file DualSPHysics is within 1 % of the parabola too, so that
+  report was of another set-up, and sphflex is as good as DualSPHysics here, not better (its flux
+  is closer to the inflow, the core errors are alike).
 - Checked in CI: 20 across in the quick tier (`tests/unit/solver/test_shifting.py`, with and
   without shifting), 40 across in the validation tier (`tests/validation/inout_channel/`).
 """
