@@ -103,6 +103,8 @@ def main(argv=None):
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--runs", default="channel_runs")
     ap.add_argument("--docs", action="store_true")
+    ap.add_argument("--busy", action="store_true",
+                    help="say in the docs that the machine ran other work beside (the walls are no timings)")
     a = ap.parse_args(argv)
     gencase, dsph = os.path.abspath(a.gencase), os.path.abspath(a.dualsphysics)
     case_path = os.path.join(ROOT, "cases", "channel_inout2d.xml")
@@ -110,7 +112,14 @@ def main(argv=None):
     for n in a.across:
         dp = 1.0 / n
         dd = os.path.join(a.runs, f"dsph_r{n}")
-        wall = run_dsph(gencase, dsph, dd, dp, a.tmax, 0.25, a.threads)
+        stamp = os.path.join(dd, "wall.json")
+        prev = json.load(open(stamp)) if os.path.exists(stamp) else {}
+        if prev.get("tmax") == a.tmax and prev.get("threads") == a.threads:
+            wall = prev["wall"]              # a finished DualSPHysics run of the same settings
+        else:
+            wall = run_dsph(gencase, dsph, dd, dp, a.tmax, 0.25, a.threads)
+            with open(stamp, "w") as fh:
+                json.dump({"tmax": a.tmax, "threads": a.threads, "wall": wall}, fh)
         parts = sorted(glob.glob(os.path.join(dd, "out", "data", "PartCsv_*.csv")))
         if not parts:
             raise SystemExit(f"{dd}: DualSPHysics wrote no CSV part")
@@ -146,9 +155,10 @@ def main(argv=None):
     if a.docs:
         note = (f"The same file in both codes (only dp changed), measured the same way over t = {a.t_from:g}-"
                 f"{a.tmax:g} s (`python benchmarks/channel_dualsphysics.py --gencase ... --dualsphysics ... "
-                f"--across {' '.join(map(str, a.across))} --docs`; {machine()}; {a.threads} threads; "
+                f"--across {' '.join(map(str, a.across))} --docs`; {machine()}; threads: {a.threads}; "
                 "DualSPHysics' wall time includes writing its CSV parts, sphflex's its JIT compilation or "
-                "cache loading).")
+                "cache loading)." + (" The machine ran other work beside these runs: the wall times show the "
+                                     "order of cost, they are not timings." if a.busy else ""))
         replace_section("validation.md", "inout-channel-dsph", "### The same channel in DualSPHysics\n\n"
                         + note + "\n\n" + table)
     return 0
