@@ -13,8 +13,9 @@
   grows to 55 mm by 8 s).
 - No particle lost, none inside the beam, det F > 0.5.
 
-About 12 minutes on one core: too long for the validation tier's 40 minutes beside the rest,
-so it is marked ``extended`` (``pytest -q -m extended``, by hand)."""
+About 12 minutes on one core (201 s per simulated second alone; measured 1,307 s, passed, on
+2026-12-25 beside two other runs): too long for the validation tier's 40 minutes beside the
+rest, so it is marked ``extended`` (``pytest -q -m extended``, by hand)."""
 import json
 import os
 
