@@ -12,7 +12,9 @@ tip and the forces are resolved between the case's 0.05 s snapshots. ``--dp`` se
 resolution (the file's own is dp 0.0025, t/dp = 8).
 
 The tip's ux and uy (uy: the vertical, sphflex's z) and drag and lift (the x and z force on
-cylinder + beam, per metre of depth) are given as mean +- amplitude [frequency] over the last
+cylinder + beam, per metre of depth; averaged over 0.05 s against the SPH pressure noise, which
+takes at most 6.5 % off a 4 Hz amplitude and 1.3 % off a 2 Hz one) are given as mean +-
+amplitude [frequency] over the last
 complete period of the developed part (t >= ``--from``, default ``tmax - 5 s``;
 :func:`sphflex.post.periodic.mean_amplitude_frequency`, the procedure of REFERENCE_DATA.md 1.1).
 Reference (REFERENCE_DATA.md 3.3, Turek & Hron 2006): ux -14.58 +- 12.44 mm [3.8 Hz],
@@ -36,6 +38,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 from _report import ROOT, machine, replace_section  # noqa: E402
 
 THICKNESS = 0.02
+FORCE_WINDOW = 25   # samples of 2 ms: the forces are averaged over 0.05 s (a tenth of a lift period)
 REF = {"ux": (-14.58e-3, 12.44e-3, 3.8), "uy": (1.23e-3, 80.6e-3, 2.0),
        "drag": (208.83, 73.75, 3.8), "lift": (0.88, 234.2, 2.0)}
 PROBES = """<special>
@@ -84,6 +87,13 @@ def periodic(t, y, t_from):
     return m, a, f
 
 
+def smooth(y, k=FORCE_WINDOW):
+    """Centred moving mean over ``k`` samples (the ends, where the window does not fit, dropped;
+    applied to the times too): the SPH pressure noise on the body forces (tens of Hz) would
+    otherwise cross the mean many times a period."""
+    return np.convolve(y, np.ones(k) / k, mode="valid")
+
+
 def run_info(d):
     """run.json of a finished run; of one still going (or cut off), the same keys from its
     summary.csv (one row a snapshot)."""
@@ -96,14 +106,23 @@ def run_info(d):
             "excluded": {"pos": int(s[-1, 5]), "rho": int(s[-1, 6])}}
 
 
+def wall_of_legs(d):
+    """Wall time of the whole run: summary.csv's wall_s starts again at every leg (--resume)."""
+    s = np.atleast_2d(np.genfromtxt(os.path.join(d, "summary.csv"), delimiter=";", skip_header=1))
+    w = s[:, 9]
+    ends = np.nonzero(w[1:] < w[:-1])[0]            # last rows of the legs before a resume
+    return float(w[ends].sum() + w[-1]), len(ends) + 1
+
+
 def analyse(d, t_from):
     info = run_info(d)
+    info["wall_total"], info["legs"] = wall_of_legs(d)
     tip = read_csv(os.path.join(d, "probes", "tip.csv"))
     cyl = read_csv(os.path.join(d, "probes", "cyl.csv"))
     beam = read_csv(os.path.join(d, "probes", "beam.csv"))
     n = min(len(cyl), len(beam))
     series = {"t_tip": tip[:, 0], "ux": tip[:, 5], "uy": tip[:, 7],
-              "t_f": cyl[:n, 0], "drag": cyl[:n, 2] + beam[:n, 2], "lift": cyl[:n, 4] + beam[:n, 4]}
+              "t_f": smooth(cyl[:n, 0]), "drag": smooth(cyl[:n, 2] + beam[:n, 2]), "lift": smooth(cyl[:n, 4] + beam[:n, 4])}
     t_end = float(tip[-1, 0])
     t_from = t_end - 5.0 if t_from is None else t_from
     res = {"info": info, "series": series, "t_end": t_end, "t_from": t_from}
@@ -149,6 +168,8 @@ def main(argv=None):
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--from", dest="t_from", type=float, default=None)
     ap.add_argument("--docs", action="store_true", help="write docs/accuracy.md, docs/validation.md and figures")
+    ap.add_argument("--busy", action="store_true",
+                    help="say in the docs that other runs shared the machine (the walls are upper bounds)")
     a = ap.parse_args(argv)
     case = probe_case(a.runs)
     results = {}
@@ -161,7 +182,7 @@ def main(argv=None):
     if not results:
         print("no runs to report")
         return 1
-    head = ("| t/dp (dp) | particles | simulated [s] | steps | wall [s] | wall per sim. s | threads | "
+    head = ("| t/dp (dp) | particles | simulated [s] | steps | wall [s] (legs) | wall per sim. s | threads | "
             "tip ux [mm] | tip uy [mm] | drag [N/m] | lift [N/m] | uy amplitude | uy frequency | ux mean | "
             "min det F | fluid in beam | lost |\n|" + "---|" * 17)
     lines = [head, f"| Turek & Hron (2006) | | | | | | | {fmt(REF['ux'], 1e3)} | {fmt(REF['uy'], 1e3)} | "
@@ -169,10 +190,10 @@ def main(argv=None):
     for tdp, r in results.items():
         info = r["info"]
         lost = sum(info.get("excluded", {}).values()) if isinstance(info.get("excluded"), dict) else 0
-        loop = info["timings"]["loop_s"]
+        loop = info["wall_total"]
         lines.append(
             f"| {tdp} ({THICKNESS / tdp:g}) | {info['particles']:,} | {r['t_end']:.2f} | {info['steps']:,} | "
-            f"{loop:,.0f} | {loop / max(info['time'], 1e-12):,.0f} | {info['threads']} | "
+            f"{loop:,.0f} ({info['legs']}) | {loop / max(info['time'], 1e-12):,.0f} | {info['threads']} | "
             f"{fmt(r['ux'], 1e3)} | {fmt(r['uy'], 1e3)} | {fmt(r['drag'])} | {fmt(r['lift'])} | "
             f"{err(r['uy'], 'uy', 'amp')} | {err(r['uy'], 'uy', 'freq')} | {err(r['ux'], 'ux', 'mean')} | "
             f"{r['min_detF']:.3f} | {r['inside'] if r['inside'] is not None else '-'} | {lost} |")
@@ -216,7 +237,14 @@ def main(argv=None):
     if res["files"]:
         os.replace(res["files"][-1], os.path.join(figs, "fsi2_fluid.png"))
     note = (f"`python benchmarks/fsi2_study.py --tdp {' '.join(map(str, results))} --run --docs`; "
-            f"{machine()}. Periods taken from t >= {results[finest]['t_from']:.1f} s.")
+            f"{machine()}. Periods taken from t >= {results[finest]['t_from']:.1f} s; the forces averaged "
+            "over 0.05 s (at most 6.5 % off a 4 Hz amplitude).")
+    if a.busy:
+        note += (" Other runs shared the two cores for much of the time: the wall times are upper bounds "
+                 "(t/dp = 2 alone: about 200 s per simulated second, docs/performance.md).")
+    missing = [t for t in a.tdp if t not in results]
+    if missing:
+        note += " Not run: " + ", ".join(f"t/dp = {t}" for t in missing) + " (docs/validation.md, FSI2: why)."
     replace_section("accuracy.md", "fsi2-accuracy", "## Turek-Hron FSI2: error and cost against resolution\n\n"
                     + note + "\n\n" + table)
     replace_section("validation.md", "fsi2", note + "\n\n" + table
