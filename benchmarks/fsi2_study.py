@@ -236,7 +236,9 @@ def main(argv=None):
                      echo=lambda s: None)
     if res["files"]:
         os.replace(res["files"][-1], os.path.join(figs, "fsi2_fluid.png"))
-    note = (f"`python benchmarks/fsi2_study.py --tdp {' '.join(map(str, results))} --run --docs`; "
+    flags = (" --run" if a.run else "") + " --docs" + (" --busy" if a.busy else "")
+    note = (f"`python benchmarks/fsi2_study.py --tdp {' '.join(map(str, a.tdp))}{flags}` (runs made with "
+            "`sphflex run` into the runs folder, one leg resumed); "
             f"{machine()}. Periods taken from t >= {results[finest]['t_from']:.1f} s; the forces averaged "
             "over 0.05 s (at most 6.5 % off a 4 Hz amplitude).")
     if a.busy:
