@@ -94,29 +94,29 @@ def smooth(y, k=FORCE_WINDOW):
     return np.convolve(y, np.ones(k) / k, mode="valid")
 
 
-def run_info(d):
+def run_info(d, s):
     """run.json of a finished run; of one still going (or cut off), the same keys from its
-    summary.csv (one row a snapshot)."""
+    summary.csv rows ``s`` (one row a snapshot)."""
     rj = os.path.join(d, "run.json")
     if os.path.exists(rj):
         return json.load(open(rj))
-    s = np.atleast_2d(np.genfromtxt(os.path.join(d, "summary.csv"), delimiter=";", skip_header=1))
     return {"status": "unfinished", "particles": int(s[0, 3]), "steps": int(s[-1, 2]), "time": float(s[-1, 1]),
             "timings": {"loop_s": float(s[-1, 9])}, "threads": "-",
             "excluded": {"pos": int(s[-1, 5]), "rho": int(s[-1, 6])}}
 
 
-def wall_of_legs(d):
-    """Wall time of the whole run: summary.csv's wall_s starts again at every leg (--resume)."""
-    s = np.atleast_2d(np.genfromtxt(os.path.join(d, "summary.csv"), delimiter=";", skip_header=1))
+def wall_of_legs(s):
+    """Wall time of the whole run from its summary.csv rows ``s``: wall_s starts again at every
+    leg (--resume)."""
     w = s[:, 9]
     ends = np.nonzero(w[1:] < w[:-1])[0]            # last rows of the legs before a resume
     return float(w[ends].sum() + w[-1]), len(ends) + 1
 
 
 def analyse(d, t_from):
-    info = run_info(d)
-    info["wall_total"], info["legs"] = wall_of_legs(d)
+    summ = np.atleast_2d(read_csv(os.path.join(d, "summary.csv")))
+    info = run_info(d, summ)
+    info["wall_total"], info["legs"] = wall_of_legs(summ)
     tip = read_csv(os.path.join(d, "probes", "tip.csv"))
     cyl = read_csv(os.path.join(d, "probes", "cyl.csv"))
     beam = read_csv(os.path.join(d, "probes", "beam.csv"))
@@ -140,11 +140,11 @@ def analyse(d, t_from):
     return res
 
 
-def fmt(v, scale=1.0, unit=""):
+def fmt(v, scale=1.0):
     m, a, f = v
     if not np.isfinite(a):
         return "no period"
-    return f"{m * scale:.2f} ± {a * scale:.2f}{unit} [{f:.2f} Hz]"
+    return f"{m * scale:.2f} ± {a * scale:.2f} [{f:.2f} Hz]"
 
 
 def err(v, key, part):

@@ -4,9 +4,9 @@
 - The zones make and take particles as DualSPHysics does on the same file: the total particle
   count every 0.5 s within 0.1 % of DualSPHysics v5.4's (CPU, GenCase v5.0.185, the beam made a
   fixed body, which it all but is before 2 s; measured 2026-12-25: 13,367 at 0.25 s, 13,345,
-  13,339, 13,301, 13,194 at 0.5, 1.0, 1.5, 2.0 s). Both lose about 1 % of the fluid by 2 s:
-  the DBC walls, the cylinder and the beam push the fluid off by a growing gap as the flow
-  speeds up (docs/validation.md, FSI2).
+  13,339, 13,301, 13,194 at 0.5, 1.0, 1.5, 2.0 s). Both lose about 1.5 % of the fluid by 2 s:
+  it pulls off the DBC surfaces of the cylinder, the beam and the walls beside them, where the
+  flow is fastest and the pressure negative (docs/validation.md, FSI2).
 - The beam starts to flap: over 2-3.5 s the tip's vertical displacement crosses its mean upwards
   at least twice, at 1.5-2.5 Hz (measured 1.96 Hz; Turek & Hron: 2.0 Hz in the developed state;
   this run goes on at 1.74-1.80 Hz from 5 to 8.5 s), with an amplitude of a few mm (6.8 mm; it
